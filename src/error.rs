@@ -1,0 +1,185 @@
+//! The crate's one error type.
+
+/// Everything that can go wrong in linkdyn, with the numbers that tell where and why.
+///
+/// Each variant names the offending item (a body, a joint, a loop, a field) and carries
+/// the value that was rejected, so a caller can report it without re-deriving it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A parameter is out of its domain: a zero or negative length, a negative mass, a
+    /// NaN or infinite number. `item` names it (for example `"joint 3 (c): point on body 2"`).
+    #[error("invalid parameter {item}: {value} ({reason})")]
+    InvalidParameter {
+        /// What the parameter is, in words.
+        item: String,
+        /// The rejected value.
+        value: f64,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// An index refers to a body, joint or point that does not exist.
+    #[error("unknown {kind} index {index} in {item} (there are {count})")]
+    UnknownIndex {
+        /// `"body"`, `"joint"`, `"point"`, …
+        kind: &'static str,
+        /// The index given.
+        index: usize,
+        /// How many there are.
+        count: usize,
+        /// Where the index was used.
+        item: String,
+    },
+    /// The topology has the wrong mobility: a single-DOF solver needs F = 1.
+    #[error("mobility F = {mobility} (Grübler–Kutzbach: 3(N−1) − 2J₁ − J₂ with N = {links}, J₁ = {lower_pairs}, J₂ = {higher_pairs}); a single-input linkage needs F = 1")]
+    Mobility {
+        /// The computed degrees of freedom.
+        mobility: i64,
+        /// Number of links N, the ground included.
+        links: usize,
+        /// Number of one-DOF pairs J₁ (a multiple joint of k bodies counts k − 1).
+        lower_pairs: usize,
+        /// Number of two-DOF pairs J₂.
+        higher_pairs: usize,
+    },
+    /// The topology is not connected: some body cannot be reached from the ground.
+    #[error("body {body} ({name}) is not connected to the ground through joints")]
+    Disconnected {
+        /// Index of the first unreachable body.
+        body: usize,
+        /// Its name.
+        name: String,
+    },
+    /// The linkage cannot be assembled at this input: Newton did not converge, or the
+    /// closed form has no real solution.
+    #[error("loop {loop_index} does not close at θ = {theta}: residual {residual:e} after {iterations} iterations")]
+    ClosureFailed {
+        /// Input coordinate (rad, or m for a slider input).
+        theta: f64,
+        /// Index of the loop (cut joint) with the largest residual.
+        loop_index: usize,
+        /// Largest residual of that loop's equations (m for position rows).
+        residual: f64,
+        /// Newton iterations done.
+        iterations: usize,
+    },
+    /// The constraint Jacobian is (nearly) singular: a dead point or toggle position.
+    #[error("dead point / toggle position at θ = {theta}: constraint Jacobian condition measure {condition:e} exceeds {limit:e} (loop {loop_index})")]
+    Singular {
+        /// Input coordinate (rad or m).
+        theta: f64,
+        /// Condition measure of Φ_q (ratio of largest to smallest LU pivot).
+        condition: f64,
+        /// The threshold that was exceeded.
+        limit: f64,
+        /// The loop whose equation row met the smallest pivot.
+        loop_index: usize,
+    },
+    /// A dependent coordinate moved further between two solves than its kinematic
+    /// coefficients predict: the solver jumped to another assembly branch.
+    #[error("branch jump at θ = {theta}: coordinate {coordinate} moved {jump:e}, coefficients predicted {predicted:e}")]
+    BranchJump {
+        /// Input coordinate after the step.
+        theta: f64,
+        /// Index of the dependent coordinate in q.
+        coordinate: usize,
+        /// The change that happened.
+        jump: f64,
+        /// The change the Taylor prediction from the previous solve allowed.
+        predicted: f64,
+    },
+    /// The integrator's step size fell below its minimum.
+    #[error("step size underflow at t = {t} s: h = {step:e} s (state θ = {theta}, θ̇ = {omega})")]
+    StepSizeUnderflow {
+        /// Time reached, s.
+        t: f64,
+        /// The step size that was too small, s.
+        step: f64,
+        /// Input coordinate at t.
+        theta: f64,
+        /// Input rate at t.
+        omega: f64,
+    },
+    /// The integrator took more steps than allowed.
+    #[error("too many steps: {steps} steps reached t = {t} s of the requested span (state θ = {theta}, θ̇ = {omega})")]
+    TooManySteps {
+        /// Time reached, s.
+        t: f64,
+        /// Steps taken.
+        steps: usize,
+        /// Input coordinate at t.
+        theta: f64,
+        /// Input rate at t.
+        omega: f64,
+    },
+    /// A right-hand side, an event function or a model value was NaN or infinite.
+    #[error("non-finite {what} at t = {t} s (θ = {theta}, θ̇ = {omega})")]
+    NonFinite {
+        /// Which quantity.
+        what: &'static str,
+        /// Time, s.
+        t: f64,
+        /// Input coordinate.
+        theta: f64,
+        /// Input rate.
+        omega: f64,
+    },
+    /// The generalised inertia is not positive: the model cannot be integrated there.
+    #[error("generalised inertia I = {inertia:e} is not positive at θ = {theta}")]
+    NonPositiveInertia {
+        /// Input coordinate.
+        theta: f64,
+        /// The value of I(θ).
+        inertia: f64,
+    },
+    /// A model file could not be read.
+    #[error("model file: {field}: {message}")]
+    ModelFile {
+        /// The field path (for example `"bodies[2].mass"`) or `"line L, column C"`.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Checks that `value` is finite; `item` names it in the error.
+pub(crate) fn finite(item: impl FnOnce() -> String, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            item: item(),
+            value,
+            reason: "must be finite",
+        })
+    }
+}
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(item: impl FnOnce() -> String, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            item: item(),
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+pub(crate) fn non_negative(item: impl FnOnce() -> String, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            item: item(),
+            value,
+            reason: "must be finite and ≥ 0",
+        })
+    }
+}
