@@ -5,3 +5,13 @@
 pub mod error;
 
 pub use error::{Error, Result};
+pub mod kinematics;
+pub mod linkage;
+mod math;
+
+pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
+pub use linkage::{
+    Assembly, BodyId, FourBar, GrashofClass, JointId, JointKind, Linkage, PlanarBuilder,
+    PlanarLinkage, SliderCrank, SolverOptions, Topology,
+};
+pub use math::{perp, rotate, Vec2};

@@ -1,0 +1,190 @@
+//! Kinematic coefficients: the pose of every body and point as a function of the input θ,
+//! with its first and second derivatives with respect to θ.
+//!
+//! For a body i: angle φᵢ (rad), hᵢ = dφᵢ/dθ, hᵢ′ = d²φᵢ/dθ². For a point with local
+//! coordinates p on body i, r = oᵢ + R(φᵢ)p (m), h_g = dr/dθ and h_g′ = d²r/dθ², where oᵢ
+//! is the origin of the body's local frame. Units of h and h_g are per unit of input: per
+//! radian for a crank input, per metre for a slider input.
+
+use crate::math::{perp, rotate, Vec2};
+
+/// Pose of one body and its kinematic coefficients at a solved configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BodyKinematics {
+    /// Angle φ of the body's local x axis from the ground x axis, rad.
+    pub angle: f64,
+    /// h = dφ/dθ, rad per unit input.
+    pub h: f64,
+    /// h′ = d²φ/dθ², rad per unit input².
+    pub h_prime: f64,
+    /// World position of the body frame's origin, m.
+    pub origin: Vec2,
+    /// d(origin)/dθ, m per unit input.
+    pub origin_h: Vec2,
+    /// d²(origin)/dθ², m per unit input².
+    pub origin_h_prime: Vec2,
+}
+
+/// Position and kinematic coefficients of a point fixed in a body.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PointKinematics {
+    /// World position r, m.
+    pub position: Vec2,
+    /// h_g = dr/dθ (components h_gx, h_gy), m per unit input.
+    pub h: Vec2,
+    /// h_g′ = d²r/dθ², m per unit input².
+    pub h_prime: Vec2,
+}
+
+impl BodyKinematics {
+    /// Kinematics of the point with local coordinates `local` (m) on this body.
+    ///
+    /// r = o + R(φ)p, h_g = o′ + h·k×R(φ)p, h_g′ = o″ + h′·k×R(φ)p − h²·R(φ)p.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::{BodyKinematics, Vec2};
+    /// let crank = BodyKinematics { angle: 0.0, h: 1.0, ..Default::default() };
+    /// let pin = crank.point(Vec2::new(0.1, 0.0));
+    /// assert!((pin.h.y - 0.1).abs() < 1e-15); // moves up at 0.1 m/rad
+    /// ```
+    #[inline]
+    pub fn point(&self, local: Vec2) -> PointKinematics {
+        let arm = rotate(self.angle, local);
+        let arm_perp = perp(arm);
+        PointKinematics {
+            position: self.origin + arm,
+            h: self.origin_h + arm_perp * self.h,
+            h_prime: self.origin_h_prime + arm_perp * self.h_prime - arm * (self.h * self.h),
+        }
+    }
+
+    /// Local coordinates (m) of the world point `world` (m) in this body's frame.
+    pub fn to_local(&self, world: Vec2) -> Vec2 {
+        rotate(-self.angle, world - self.origin)
+    }
+}
+
+/// A solved configuration of a linkage at one input value: every body's pose and
+/// coefficients, and the dependent coordinates q with q′ and q″.
+///
+/// It is also the solver's memory: solving again from it starts at its q, which keeps the
+/// assembly branch continuous. Create one with [`Linkage::configuration`](crate::Linkage::configuration)
+/// and reuse it; solving into it does not allocate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Configuration {
+    theta: f64,
+    solved: bool,
+    bodies: Vec<BodyKinematics>,
+    q: Vec<f64>,
+    q_h: Vec<f64>,
+    q_h_prime: Vec<f64>,
+}
+
+impl Configuration {
+    /// An unsolved configuration for `bodies` bodies and `coordinates` dependent coordinates.
+    pub fn new(bodies: usize, coordinates: usize) -> Self {
+        Self {
+            theta: f64::NAN,
+            solved: false,
+            bodies: vec![BodyKinematics::default(); bodies],
+            q: vec![0.0; coordinates],
+            q_h: vec![0.0; coordinates],
+            q_h_prime: vec![0.0; coordinates],
+        }
+    }
+
+    /// The input θ this configuration was solved at (rad or m); NaN before the first solve.
+    pub fn theta(&self) -> f64 {
+        self.theta
+    }
+
+    /// Whether a solve has filled this configuration.
+    pub fn is_solved(&self) -> bool {
+        self.solved
+    }
+
+    /// Kinematics of body `index` (0 is the ground).
+    ///
+    /// # Panics
+    /// If `index` is not a body of the linkage (a caller's bug; use [`Self::try_body`] for
+    /// indices that come from user data).
+    pub fn body(&self, index: usize) -> &BodyKinematics {
+        &self.bodies[index]
+    }
+
+    /// Kinematics of body `index`, or an [`Error::UnknownIndex`](crate::Error::UnknownIndex).
+    pub fn try_body(&self, index: usize) -> crate::Result<&BodyKinematics> {
+        self.bodies
+            .get(index)
+            .ok_or_else(|| crate::Error::UnknownIndex {
+                kind: "body",
+                index,
+                count: self.bodies.len(),
+                item: "Configuration::try_body".into(),
+            })
+    }
+
+    /// All bodies' kinematics, by body index.
+    pub fn bodies(&self) -> &[BodyKinematics] {
+        &self.bodies
+    }
+
+    /// Kinematics of the point `local` (m, body frame) of body `index`.
+    ///
+    /// # Panics
+    /// If `index` is out of range (see [`Self::try_body`]).
+    pub fn point(&self, index: usize, local: Vec2) -> PointKinematics {
+        self.bodies[index].point(local)
+    }
+
+    /// The dependent coordinates q (rad for angles, m for slider displacements).
+    pub fn coordinates(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// q′ = dq/dθ.
+    pub fn coordinates_h(&self) -> &[f64] {
+        &self.q_h
+    }
+
+    /// q″ = d²q/dθ².
+    pub fn coordinates_h_prime(&self) -> &[f64] {
+        &self.q_h_prime
+    }
+
+    /// Mutable access for implementors of [`Linkage`](crate::Linkage): bodies, q, q′, q″.
+    /// Call [`Self::mark_solved`] when all are filled.
+    pub fn parts_mut(&mut self) -> ConfigurationParts<'_> {
+        ConfigurationParts {
+            bodies: &mut self.bodies,
+            q: &mut self.q,
+            q_h: &mut self.q_h,
+            q_h_prime: &mut self.q_h_prime,
+        }
+    }
+
+    /// Records that the configuration now holds the solution at `theta`.
+    pub fn mark_solved(&mut self, theta: f64) {
+        self.theta = theta;
+        self.solved = true;
+    }
+
+    /// Forgets the solution (the next solve starts from the linkage's reference pose).
+    pub fn invalidate(&mut self) {
+        self.solved = false;
+    }
+}
+
+/// Mutable views into a [`Configuration`], for implementors of [`Linkage`](crate::Linkage).
+#[derive(Debug)]
+pub struct ConfigurationParts<'a> {
+    /// Per-body kinematics, by body index.
+    pub bodies: &'a mut [BodyKinematics],
+    /// Dependent coordinates q.
+    pub q: &'a mut [f64],
+    /// q′.
+    pub q_h: &'a mut [f64],
+    /// q″.
+    pub q_h_prime: &'a mut [f64],
+}

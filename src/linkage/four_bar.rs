@@ -1,0 +1,273 @@
+//! The four-bar linkage in closed form.
+
+use crate::error::{finite, positive, Error};
+use crate::kinematics::{BodyKinematics, Configuration};
+use crate::linkage::Linkage;
+use crate::math::{perp, Vec2};
+use crate::Result;
+
+/// Which of the two assemblies of a four-bar (or slider-crank) at one input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Assembly {
+    /// Four-bar: joint C on the left of the line B → D (above the ground at θ = 0).
+    /// Slider-crank: slider on the +x side of the crank pin.
+    #[default]
+    Open,
+    /// The mirror assembly.
+    Crossed,
+}
+
+impl Assembly {
+    pub(crate) fn sign(self) -> f64 {
+        match self {
+            Assembly::Open => 1.0,
+            Assembly::Crossed => -1.0,
+        }
+    }
+}
+
+/// Grashof classification of a four-bar with input link r2, coupler r3, output r4,
+/// ground r1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GrashofClass {
+    /// s + l < p + q, the input is the shortest link: the crank turns fully, the output rocks.
+    CrankRocker,
+    /// s + l < p + q, the ground is the shortest: both side links turn fully.
+    DoubleCrank,
+    /// s + l < p + q, the coupler is the shortest: both side links rock, the coupler turns.
+    DoubleRocker,
+    /// s + l < p + q, the output is the shortest: the input rocks, the output turns fully.
+    RockerCrank,
+    /// s + l = p + q: the linkage can fold flat (change point).
+    ChangePoint,
+    /// s + l > p + q: no link turns fully relative to another (triple rocker).
+    NonGrashof,
+}
+
+/// Range of the input angle θ over which a four-bar assembles.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InputRange {
+    /// Every θ.
+    FullTurn,
+    /// θ ∈ [min_abs, max_abs] ∪ [−max_abs, −min_abs], rad, with 0 ≤ min_abs ≤ max_abs ≤ π.
+    Limited {
+        /// Smallest |θ|, rad.
+        min_abs: f64,
+        /// Largest |θ|, rad.
+        max_abs: f64,
+    },
+}
+
+/// A four-bar: ground pivots A = (0, 0) and D = (r1, 0), crank A→B (r2, angle θ), coupler
+/// B→C (r3), rocker D→C (r4), solved in closed form.
+///
+/// Bodies: 0 ground, 1 crank (origin A, x axis along A→B), 2 coupler (origin B, along
+/// B→C), 3 rocker (origin D, along D→C). Coordinates q = (θ, φ₃, φ₄).
+///
+/// # Example
+/// ```
+/// use linkdyn::{FourBar, Assembly, GrashofClass, Linkage};
+/// let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open)?;
+/// assert_eq!(fb.grashof(), GrashofClass::CrankRocker);
+/// let c = fb.solve_new(1.0)?;
+/// assert!(c.body(3).h.abs() < 1.0);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FourBar {
+    /// Ground link A→D, m.
+    pub r1: f64,
+    /// Input crank A→B, m.
+    pub r2: f64,
+    /// Coupler B→C, m.
+    pub r3: f64,
+    /// Output rocker D→C, m.
+    pub r4: f64,
+    /// Which assembly.
+    pub assembly: Assembly,
+    /// |sin(φ₃ − φ₄)| below which the position is reported as a toggle. Default 1e-9.
+    pub toggle_limit: f64,
+}
+
+const NAMES: [&str; 4] = ["ground", "crank", "coupler", "rocker"];
+
+impl FourBar {
+    /// A four-bar with the given lengths (m) and assembly.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a length that is not finite and positive.
+    pub fn new(r1: f64, r2: f64, r3: f64, r4: f64, assembly: Assembly) -> Result<Self> {
+        for (name, v) in [
+            ("r1 (ground)", r1),
+            ("r2 (crank)", r2),
+            ("r3 (coupler)", r3),
+            ("r4 (rocker)", r4),
+        ] {
+            positive(|| format!("four-bar {name}"), v)?;
+        }
+        Ok(Self {
+            r1,
+            r2,
+            r3,
+            r4,
+            assembly,
+            toggle_limit: 1e-9,
+        })
+    }
+
+    /// Grashof class of the linkage (input r2, coupler r3, output r4, ground r1).
+    pub fn grashof(&self) -> GrashofClass {
+        let mut l = [self.r1, self.r2, self.r3, self.r4];
+        l.sort_by(f64::total_cmp);
+        let (s, big, p, q) = (l[0], l[3], l[1], l[2]);
+        let lhs = s + big;
+        let rhs = p + q;
+        let eps = 1e-12 * rhs;
+        if (lhs - rhs).abs() <= eps {
+            return GrashofClass::ChangePoint;
+        }
+        if lhs > rhs {
+            return GrashofClass::NonGrashof;
+        }
+        if s == self.r2 {
+            GrashofClass::CrankRocker
+        } else if s == self.r1 {
+            GrashofClass::DoubleCrank
+        } else if s == self.r3 {
+            GrashofClass::DoubleRocker
+        } else {
+            GrashofClass::RockerCrank
+        }
+    }
+
+    /// The range of input angles at which the linkage assembles.
+    pub fn input_range(&self) -> InputRange {
+        let (r1, r2, r3, r4) = (self.r1, self.r2, self.r3, self.r4);
+        let k = 2.0 * r1 * r2;
+        let cos_min = (r1 * r1 + r2 * r2 - (r3 + r4).powi(2)) / k;
+        let cos_max = (r1 * r1 + r2 * r2 - (r3 - r4).powi(2)) / k;
+        if cos_min <= -1.0 && cos_max >= 1.0 {
+            InputRange::FullTurn
+        } else {
+            InputRange::Limited {
+                min_abs: cos_max.clamp(-1.0, 1.0).acos(),
+                max_abs: cos_min.clamp(-1.0, 1.0).acos(),
+            }
+        }
+    }
+
+    /// Transmission angle μ (rad, in [0, π]) between coupler and rocker at input `theta`.
+    ///
+    /// # Errors
+    /// [`Error::ClosureFailed`] where the linkage does not assemble.
+    pub fn transmission_angle(&self, theta: f64) -> Result<f64> {
+        let (_, _, phi3, phi4) = self.positions(theta)?;
+        let mut mu = (phi3 - phi4).rem_euclid(2.0 * std::f64::consts::PI);
+        if mu > std::f64::consts::PI {
+            mu = 2.0 * std::f64::consts::PI - mu;
+        }
+        Ok(mu)
+    }
+
+    /// B, C, φ₃, φ₄ at θ.
+    fn positions(&self, theta: f64) -> Result<(Vec2, Vec2, f64, f64)> {
+        finite(|| "four-bar input θ".into(), theta)?;
+        let b = Vec2::new(theta.cos(), theta.sin()) * self.r2;
+        let d = Vec2::new(self.r1, 0.0);
+        let e = d - b;
+        let dist = e.norm();
+        let a = (self.r3 * self.r3 - self.r4 * self.r4 + dist * dist) / (2.0 * dist);
+        let h2 = self.r3 * self.r3 - a * a;
+        if !(h2 >= 0.0) || dist == 0.0 {
+            return Err(Error::ClosureFailed {
+                theta,
+                loop_index: 0,
+                residual: if h2.is_nan() {
+                    f64::INFINITY
+                } else {
+                    (-h2).max(0.0).sqrt()
+                },
+                iterations: 0,
+            });
+        }
+        let u = e / dist;
+        let c = b + u * a + perp(u) * (self.assembly.sign() * h2.sqrt());
+        let phi3 = (c.y - b.y).atan2(c.x - b.x);
+        let phi4 = (c.y - d.y).atan2(c.x - d.x);
+        Ok((b, c, phi3, phi4))
+    }
+}
+
+/// Solves i(a·x·e^{iφa} − b·y·e^{iφb}) = A for real x, y (the structure of the four-bar's
+/// first- and second-order loop equations).
+pub(crate) fn solve_pair(a: f64, phi_a: f64, b: f64, phi_b: f64, rhs: Vec2) -> (f64, f64) {
+    let rot = |v: Vec2, phi: f64| {
+        let (s, c) = phi.sin_cos();
+        v.x * c + v.y * s // Re(v·e^{−iφ})
+    };
+    let s = (phi_a - phi_b).sin();
+    let x = -rot(rhs, phi_b) / (a * s);
+    let y = -rot(rhs, phi_a) / (b * s);
+    (x, y)
+}
+
+impl Linkage for FourBar {
+    fn body_count(&self) -> usize {
+        4
+    }
+
+    fn body_name(&self, index: usize) -> &str {
+        NAMES[index]
+    }
+
+    fn coordinate_count(&self) -> usize {
+        3
+    }
+
+    fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
+        let (b, _c, phi3, phi4) = self.positions(theta)?;
+        let s34 = (phi3 - phi4).sin();
+        if s34.abs() < self.toggle_limit {
+            return Err(Error::Singular {
+                theta,
+                condition: 1.0 / s34.abs(),
+                limit: 1.0 / self.toggle_limit,
+                loop_index: 0,
+            });
+        }
+        let e = |phi: f64| Vec2::new(phi.cos(), phi.sin());
+        let (r2, r3, r4) = (self.r2, self.r3, self.r4);
+        // First order: i(r3 h3 e3 − r4 h4 e4) = −i r2 e2.
+        let (h3, h4) = solve_pair(r3, phi3, r4, phi4, perp(e(theta)) * -r2);
+        // Second order: i(r3 h3′ e3 − r4 h4′ e4) = r2 e2 + r3 h3² e3 − r4 h4² e4.
+        let rhs = e(theta) * r2 + e(phi3) * (r3 * h3 * h3) - e(phi4) * (r4 * h4 * h4);
+        let (h3p, h4p) = solve_pair(r3, phi3, r4, phi4, rhs);
+        let parts = config.parts_mut();
+        parts.q.copy_from_slice(&[theta, phi3, phi4]);
+        parts.q_h.copy_from_slice(&[1.0, h3, h4]);
+        parts.q_h_prime.copy_from_slice(&[0.0, h3p, h4p]);
+        parts.bodies[0] = BodyKinematics::default();
+        parts.bodies[1] = BodyKinematics {
+            angle: theta,
+            h: 1.0,
+            ..Default::default()
+        };
+        parts.bodies[2] = BodyKinematics {
+            angle: phi3,
+            h: h3,
+            h_prime: h3p,
+            origin: b,
+            origin_h: perp(b),
+            origin_h_prime: -b,
+        };
+        parts.bodies[3] = BodyKinematics {
+            angle: phi4,
+            h: h4,
+            h_prime: h4p,
+            origin: Vec2::new(self.r1, 0.0),
+            ..Default::default()
+        };
+        config.mark_solved(theta);
+        Ok(())
+    }
+}

@@ -1,0 +1,96 @@
+//! Mechanisms: the [`Linkage`] trait, the generic [`PlanarLinkage`], closed-form
+//! reference mechanisms, mobility and Grashof classification.
+
+mod four_bar;
+mod mobility;
+mod planar;
+mod slider_crank;
+
+pub use four_bar::{Assembly, FourBar, GrashofClass};
+pub use mobility::Topology;
+pub use planar::{
+    BodyId, JointId, JointKind, JointView, PlanarBuilder, PlanarLinkage, SolverOptions,
+};
+pub use slider_crank::SliderCrank;
+
+use crate::kinematics::Configuration;
+use crate::Result;
+
+/// A single-degree-of-freedom planar mechanism: one input θ, bodies with poses that follow
+/// from θ by loop closure, and their kinematic coefficients.
+///
+/// Body 0 is the ground (the fixed frame). Implementors provide the body list, the number
+/// of dependent coordinates and [`solve`](Linkage::solve); everything else is provided.
+///
+/// # Example
+/// ```
+/// use linkdyn::{FourBar, Assembly, Linkage};
+/// let fb = FourBar::new(0.1, 0.03, 0.09, 0.07, Assembly::Open)?;
+/// let cfg = fb.solve_new(0.5)?;
+/// println!("rocker h = {}", cfg.body(3).h);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+pub trait Linkage {
+    /// Number of bodies, the ground (index 0) included.
+    fn body_count(&self) -> usize;
+
+    /// Name of body `index`.
+    ///
+    /// # Panics
+    /// If `index ≥ body_count()`.
+    fn body_name(&self, index: usize) -> &str;
+
+    /// Length of the dependent-coordinate vector q kept in a [`Configuration`].
+    fn coordinate_count(&self) -> usize;
+
+    /// Solves the positions at input `theta` (rad for a crank, m for a slider) and the
+    /// kinematic coefficients, starting from the solution already in `config` if it holds
+    /// one (so the assembly branch stays continuous), otherwise from the linkage's
+    /// reference assembly.
+    ///
+    /// # Errors
+    /// [`Error::ClosureFailed`](crate::Error::ClosureFailed) when the loops cannot close,
+    /// [`Error::Singular`](crate::Error::Singular) at a dead point,
+    /// [`Error::BranchJump`](crate::Error::BranchJump) when continuity is lost,
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a non-finite θ.
+    fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()>;
+
+    /// An empty (unsolved) configuration sized for this linkage.
+    fn configuration(&self) -> Configuration {
+        Configuration::new(self.body_count(), self.coordinate_count())
+    }
+
+    /// Solves at `theta` into a new configuration.
+    ///
+    /// # Errors
+    /// As [`solve`](Linkage::solve).
+    fn solve_new(&self, theta: f64) -> Result<Configuration> {
+        let mut c = self.configuration();
+        self.solve(theta, &mut c)?;
+        Ok(c)
+    }
+
+    /// The joints, for drawing and force analysis; empty where the implementor has none to
+    /// show.
+    fn joints(&self) -> Vec<JointView> {
+        Vec::new()
+    }
+}
+
+impl<L: Linkage + ?Sized> Linkage for &L {
+    fn body_count(&self) -> usize {
+        (**self).body_count()
+    }
+    fn body_name(&self, index: usize) -> &str {
+        (**self).body_name(index)
+    }
+    fn coordinate_count(&self) -> usize {
+        (**self).coordinate_count()
+    }
+    fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
+        (**self).solve(theta, config)
+    }
+    fn joints(&self) -> Vec<JointView> {
+        (**self).joints()
+    }
+}

@@ -1,0 +1,1213 @@
+//! The generic planar linkage: bodies joined by revolute, prismatic and rolling pairs,
+//! solved by Newton on its loop-closure equations.
+//!
+//! Formulation (see `docs/theory.md`): the dependent coordinates q are the absolute angle
+//! of every moving body and the displacement of every prismatic pair. A breadth-first
+//! spanning tree of the body–joint graph, rooted at the ground, places every body from its
+//! parent; each joint outside the tree (a *cut joint*) closes one independent loop and
+//! contributes two equations, w_a(p_a) − w_b(p_b) = 0. A prismatic pair adds the angle
+//! equation φ_b − φ_a − δ = 0 and the input adds φ_b − φ_a − θ = 0 (or s − θ = 0). The
+//! system is square exactly when the Grübler–Kutzbach mobility is 1.
+
+use crate::error::{finite, positive, Error};
+use crate::kinematics::{BodyKinematics, Configuration};
+use crate::linkage::{Linkage, Topology};
+use crate::math::{perp, rotate_sc, DenseLu, Vec2};
+use crate::Result;
+use std::cell::RefCell;
+
+/// Index of a body in a [`PlanarLinkage`]; [`BodyId::GROUND`] is the fixed frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BodyId(pub usize);
+
+impl BodyId {
+    /// The ground (fixed frame), body 0.
+    pub const GROUND: BodyId = BodyId(0);
+}
+
+/// Index of a joint (a pair between two bodies) in a [`PlanarLinkage`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(pub usize);
+
+/// The kind of a pair.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointKind {
+    /// Revolute pair: the two points coincide.
+    Revolute,
+    /// Prismatic pair: the point on body b slides along the line through the point on body a
+    /// with direction `direction` (unit, body a's frame); the two bodies keep their relative
+    /// angle. `slide` is the displacement, m, along the line.
+    Prismatic {
+        /// Unit direction of the guide line in body a's frame.
+        direction: Vec2,
+    },
+    /// Rolling without slip of a disc (body b, centre at its point, `radius` m) on a straight
+    /// line of body a (through a's point, with unit `direction`; the disc lies on the left
+    /// of the direction). The contact sits at `contact_at_zero − radius·(φ_b − φ_a)` along
+    /// the line.
+    Rolling {
+        /// Unit direction of the line in body a's frame.
+        direction: Vec2,
+        /// Disc radius, m.
+        radius: f64,
+        /// Position of the contact along the line when φ_b − φ_a = 0, m.
+        contact_at_zero: f64,
+    },
+}
+
+/// A joint as seen from outside: its two bodies and the points on them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointView {
+    /// Body a (the guide or line body for prismatic and rolling pairs).
+    pub a: usize,
+    /// Point on body a, body a's frame, m.
+    pub point_a: Vec2,
+    /// Body b.
+    pub b: usize,
+    /// Point on body b, body b's frame, m.
+    pub point_b: Vec2,
+    /// The kind of pair.
+    pub kind: JointKind,
+}
+
+/// Options of the position solver. Defaults are stated per field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Loop residual accepted as closed, relative to the linkage's length scale (the mean
+    /// distance between joint points of a body). Default 1e-13.
+    pub tolerance: f64,
+    /// Newton iterations before [`Error::ClosureFailed`]. Default 50.
+    pub max_iterations: usize,
+    /// Ratio of largest to smallest LU pivot of the (row-scaled) Jacobian beyond which the
+    /// configuration is reported as a dead point, [`Error::Singular`]. Default 1e9.
+    pub singular_ratio: f64,
+    /// Largest input change solved in one Newton continuation step (rad or m); larger
+    /// changes are marched in steps of this size. Default 0.2.
+    pub max_step: f64,
+    /// A dependent coordinate may deviate from the second-order Taylor prediction of the
+    /// previous solve by at most this fraction of the predicted change (plus 1e-9) before
+    /// the step is halved and, at the smallest step, reported as
+    /// [`Error::BranchJump`]. Default 0.5.
+    pub branch_tolerance: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-13,
+            max_iterations: 50,
+            singular_ratio: 1e9,
+            max_step: 0.2,
+            branch_tolerance: 0.5,
+        }
+    }
+}
+
+/// A linear function of q: c0 + Σ coef·q[index].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Affine {
+    c0: f64,
+    terms: [(usize, f64); 2],
+    len: usize,
+}
+
+impl Affine {
+    const ZERO: Affine = Affine {
+        c0: 0.0,
+        terms: [(0, 0.0); 2],
+        len: 0,
+    };
+    fn eval(&self, q: &[f64]) -> f64 {
+        self.terms[..self.len]
+            .iter()
+            .fold(self.c0, |s, &(i, c)| s + c * q[i])
+    }
+    fn rate(&self, qd: &[f64]) -> f64 {
+        self.terms[..self.len]
+            .iter()
+            .fold(0.0, |s, &(i, c)| s + c * qd[i])
+    }
+}
+
+/// One side of a joint: a point p0 + λ(q)·w on a body (λ = 0 for fixed points).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Side {
+    body: usize,
+    p0: Vec2,
+    w: Vec2,
+    lambda: Affine,
+}
+
+impl Side {
+    fn has_lambda(&self) -> bool {
+        self.lambda.len > 0
+    }
+    fn local(&self, q: &[f64]) -> Vec2 {
+        if self.has_lambda() {
+            self.p0 + self.w * self.lambda.eval(q)
+        } else {
+            self.p0
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Joint {
+    kind: JointKind,
+    sides: [Side; 2],
+    /// For prismatic pairs, the angle offset δ = φ_b − φ_a and the slide's q index.
+    prismatic: Option<(f64, usize)>,
+}
+
+/// A term of a loop: sign·(W(to) − W(from)) on one body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Arm {
+    body: usize,
+    to: (usize, usize),
+    from: (usize, usize),
+    sign: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct LoopDef {
+    cut_joint: usize,
+    arms: Vec<Arm>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TreeEdge {
+    body: usize,
+    joint: usize,
+    /// Which side of the joint the child body is (0 = a, 1 = b).
+    child_side: usize,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Input {
+    Angle { a: usize, b: usize },
+    Slide { q: usize },
+}
+
+/// Scratch of the solver, reused between solves.
+#[derive(Debug, Clone)]
+struct Scratch {
+    lu: DenseLu,
+    rhs: Vec<f64>,
+    tmp: Vec<f64>,
+    q: Vec<f64>,
+    q_try: Vec<f64>,
+    resid: Vec<f64>,
+    world: Vec<[Vec2; 2]>,
+    sc: Vec<(f64, f64)>,
+    origin: Vec<Vec2>,
+    prev: Option<Configuration>,
+}
+
+/// Builder of a [`PlanarLinkage`] from parts: bodies with approximate angles, joints with
+/// points in body coordinates, one input joint.
+///
+/// # Example: a four-bar crank–rocker
+/// ```
+/// use linkdyn::{PlanarBuilder, BodyId, Linkage, Vec2};
+/// let mut b = PlanarBuilder::new();
+/// let crank = b.body("crank", 0.5);
+/// let coupler = b.body("coupler", 0.3);
+/// let rocker = b.body("rocker", 1.6);
+/// let g = BodyId::GROUND;
+/// let a = b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+/// b.revolute(crank, Vec2::new(0.03, 0.0), coupler, Vec2::zeros());
+/// b.revolute(coupler, Vec2::new(0.09, 0.0), rocker, Vec2::new(0.07, 0.0));
+/// b.revolute(g, Vec2::new(0.1, 0.0), rocker, Vec2::zeros());
+/// b.input(a, 0.5);
+/// let linkage = b.build()?;
+/// let cfg = linkage.solve_new(1.0)?;
+/// assert!(linkage.residual(&cfg) < 1e-12);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct PlanarBuilder {
+    names: Vec<String>,
+    guesses: Vec<f64>,
+    joints: Vec<(JointKind, BodyId, Vec2, BodyId, Vec2, f64)>,
+    input: Option<(JointId, f64)>,
+    options: SolverOptions,
+}
+
+impl PlanarBuilder {
+    /// A builder with only the ground.
+    pub fn new() -> Self {
+        Self {
+            names: vec!["ground".into()],
+            guesses: vec![0.0],
+            ..Default::default()
+        }
+    }
+
+    /// Adds a body named `name` whose approximate angle in the reference pose is
+    /// `approx_angle` (rad); returns its id.
+    pub fn body(&mut self, name: &str, approx_angle: f64) -> BodyId {
+        self.names.push(name.to_string());
+        self.guesses.push(approx_angle);
+        BodyId(self.names.len() - 1)
+    }
+
+    /// Joins point `pa` of body `a` and point `pb` of body `b` (body coordinates, m) by a
+    /// revolute pair.
+    pub fn revolute(&mut self, a: BodyId, pa: Vec2, b: BodyId, pb: Vec2) -> JointId {
+        self.push(JointKind::Revolute, a, pa, b, pb, 0.0)
+    }
+
+    /// A multiple revolute joint of k bodies at one point (k − 1 pairs, from the first body
+    /// to each other). Returns the pairs' ids.
+    pub fn multiple_revolute(&mut self, members: &[(BodyId, Vec2)]) -> Vec<JointId> {
+        let Some(&(first, p0)) = members.first() else {
+            return Vec::new();
+        };
+        members[1..]
+            .iter()
+            .map(|&(b, p)| self.revolute(first, p0, b, p))
+            .collect()
+    }
+
+    /// A prismatic pair: point `pb` of body `b` slides on the line through point `pa` of
+    /// body `a` with direction `direction` (a's frame; normalised here); `approx_slide` (m)
+    /// is the displacement along the line in the reference pose. The relative angle
+    /// φ_b − φ_a is kept at its value in the approximate pose.
+    pub fn prismatic(
+        &mut self,
+        a: BodyId,
+        pa: Vec2,
+        direction: Vec2,
+        b: BodyId,
+        pb: Vec2,
+        approx_slide: f64,
+    ) -> JointId {
+        self.push(
+            JointKind::Prismatic { direction },
+            a,
+            pa,
+            b,
+            pb,
+            approx_slide,
+        )
+    }
+
+    /// A disc (body `disc`, centre at its point `centre`, `radius` m) rolling without slip
+    /// on the line of body `line` through `pa` with direction `direction` (disc on its left);
+    /// `contact_at_zero` (m) places the contact along the line when φ_disc − φ_line = 0.
+    pub fn rolling(
+        &mut self,
+        line: BodyId,
+        pa: Vec2,
+        direction: Vec2,
+        disc: BodyId,
+        centre: Vec2,
+        radius: f64,
+        contact_at_zero: f64,
+    ) -> JointId {
+        self.push(
+            JointKind::Rolling {
+                direction,
+                radius,
+                contact_at_zero,
+            },
+            line,
+            pa,
+            disc,
+            centre,
+            0.0,
+        )
+    }
+
+    fn push(&mut self, k: JointKind, a: BodyId, pa: Vec2, b: BodyId, pb: Vec2, s: f64) -> JointId {
+        self.joints.push((k, a, pa, b, pb, s));
+        JointId(self.joints.len() - 1)
+    }
+
+    /// Drives the linkage by joint `joint`: θ = φ_b − φ_a for a revolute pair (rad), the
+    /// slide for a prismatic pair (m). `reference_theta` is the input of the approximate
+    /// pose, where the first assembly is solved.
+    pub fn input(&mut self, joint: JointId, reference_theta: f64) -> &mut Self {
+        self.input = Some((joint, reference_theta));
+        self
+    }
+
+    /// Replaces the solver options.
+    pub fn options(&mut self, options: SolverOptions) -> &mut Self {
+        self.options = options;
+        self
+    }
+
+    /// The topology (links and pairs) built so far, for a mobility count.
+    pub fn topology(&self) -> Topology {
+        Topology::new(self.names.len(), self.joints.len(), 0)
+    }
+
+    /// Checks the parts, finds the loops and assembles the reference pose.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (non-finite point, zero direction, non-positive radius,
+    /// two joints of one body at the same point), [`Error::UnknownIndex`] (a body or the
+    /// input joint that does not exist, an input on a rolling pair),
+    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], and the solver's errors
+    /// when the approximate pose does not assemble.
+    pub fn build(&self) -> Result<PlanarLinkage> {
+        PlanarLinkage::from_builder(self)
+    }
+}
+
+/// A generic planar single-DOF linkage, built with [`PlanarBuilder`].
+///
+/// Solving allocates nothing once the [`Configuration`] exists, except the first solve in
+/// a fresh thread of use (the solver's scratch is created lazily and reused).
+#[derive(Debug)]
+pub struct PlanarLinkage {
+    names: Vec<String>,
+    joints: Vec<Joint>,
+    tree: Vec<TreeEdge>,
+    loops: Vec<LoopDef>,
+    input: Input,
+    n_q: usize,
+    scale: f64,
+    options: SolverOptions,
+    reference: Configuration,
+    reference_theta: f64,
+    scratch: RefCell<Option<Scratch>>,
+}
+
+impl Clone for PlanarLinkage {
+    fn clone(&self) -> Self {
+        Self {
+            names: self.names.clone(),
+            joints: self.joints.clone(),
+            tree: self.tree.clone(),
+            loops: self.loops.clone(),
+            input: self.input,
+            n_q: self.n_q,
+            scale: self.scale,
+            options: self.options,
+            reference: self.reference.clone(),
+            reference_theta: self.reference_theta,
+            scratch: RefCell::new(None),
+        }
+    }
+}
+
+fn bad(item: String, value: f64, reason: &'static str) -> Error {
+    Error::InvalidParameter {
+        item,
+        value,
+        reason,
+    }
+}
+
+impl PlanarLinkage {
+    fn from_builder(bld: &PlanarBuilder) -> Result<Self> {
+        let n_bodies = bld.names.len();
+        let topo = bld.topology();
+        if topo.mobility() != 1 {
+            return Err(topo.mobility_error());
+        }
+        for (i, g) in bld.guesses.iter().enumerate() {
+            finite(
+                || format!("body {i} ({}): approximate angle", bld.names[i]),
+                *g,
+            )?;
+        }
+        let mut n_slides = 0usize;
+        let n_angles = n_bodies - 1;
+        let angle_q = |b: usize| if b == 0 { None } else { Some(b - 1) };
+        let mut joints = Vec::with_capacity(bld.joints.len());
+        let mut slide_guess = Vec::new();
+        for (j, &(kind, a, pa, b, pb, s)) in bld.joints.iter().enumerate() {
+            let item = |what: &str| {
+                format!(
+                    "joint {j} ({} – {}): {what}",
+                    bld.names.get(a.0).map_or("?", |s| s),
+                    bld.names.get(b.0).map_or("?", |s| s)
+                )
+            };
+            for (body, side) in [(a, "body a"), (b, "body b")] {
+                if body.0 >= n_bodies {
+                    return Err(Error::UnknownIndex {
+                        kind: "body",
+                        index: body.0,
+                        count: n_bodies,
+                        item: item(side),
+                    });
+                }
+            }
+            if a == b {
+                return Err(bad(
+                    item("joins a body to itself"),
+                    a.0 as f64,
+                    "bodies must differ",
+                ));
+            }
+            for (p, w) in [(pa, "point on a"), (pb, "point on b")] {
+                finite(|| item(w), p.x)?;
+                finite(|| item(w), p.y)?;
+            }
+            let unit = |d: Vec2| -> Result<Vec2> {
+                finite(|| item("direction"), d.x)?;
+                finite(|| item("direction"), d.y)?;
+                let n = d.norm();
+                positive(|| item("direction length"), n)?;
+                Ok(d / n)
+            };
+            let side_b = Side {
+                body: b.0,
+                p0: pb,
+                w: Vec2::zeros(),
+                lambda: Affine::ZERO,
+            };
+            let (kind, side_a, prismatic) = match kind {
+                JointKind::Revolute => (
+                    kind,
+                    Side {
+                        body: a.0,
+                        p0: pa,
+                        w: Vec2::zeros(),
+                        lambda: Affine::ZERO,
+                    },
+                    None,
+                ),
+                JointKind::Prismatic { direction } => {
+                    let d = unit(direction)?;
+                    finite(|| item("approximate slide"), s)?;
+                    let qi = n_angles + n_slides;
+                    n_slides += 1;
+                    slide_guess.push(s);
+                    let delta = bld.guesses[b.0] - bld.guesses[a.0];
+                    let mut lam = Affine::ZERO;
+                    lam.terms[0] = (qi, 1.0);
+                    lam.len = 1;
+                    (
+                        JointKind::Prismatic { direction: d },
+                        Side {
+                            body: a.0,
+                            p0: pa,
+                            w: d,
+                            lambda: lam,
+                        },
+                        Some((delta, qi)),
+                    )
+                }
+                JointKind::Rolling {
+                    direction,
+                    radius,
+                    contact_at_zero,
+                } => {
+                    let d = unit(direction)?;
+                    positive(|| item("radius"), radius)?;
+                    finite(|| item("contact_at_zero"), contact_at_zero)?;
+                    let mut lam = Affine {
+                        c0: contact_at_zero,
+                        ..Affine::ZERO
+                    };
+                    if let Some(qb) = angle_q(b.0) {
+                        lam.terms[lam.len] = (qb, -radius);
+                        lam.len += 1;
+                    }
+                    if let Some(qa) = angle_q(a.0) {
+                        lam.terms[lam.len] = (qa, radius);
+                        lam.len += 1;
+                    }
+                    (
+                        JointKind::Rolling {
+                            direction: d,
+                            radius,
+                            contact_at_zero,
+                        },
+                        Side {
+                            body: a.0,
+                            p0: pa + perp(d) * radius,
+                            w: d,
+                            lambda: lam,
+                        },
+                        None,
+                    )
+                }
+            };
+            joints.push(Joint {
+                kind,
+                sides: [side_a, side_b],
+                prismatic,
+            });
+        }
+        // A moving body whose joint points all coincide has no defined angle (zero
+        // length), unless a prismatic or rolling pair fixes its angle.
+        let mut scale_sum = 0.0;
+        let mut scale_n = 0usize;
+        let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); n_bodies];
+        let mut angle_fixed = vec![false; n_bodies];
+        for jt in &joints {
+            for s in &jt.sides {
+                pts[s.body].push(s.p0);
+                if !matches!(jt.kind, JointKind::Revolute) {
+                    angle_fixed[s.body] = true;
+                }
+            }
+        }
+        for (body, list) in pts.iter().enumerate() {
+            let mut longest = 0.0f64;
+            for (i, pi) in list.iter().enumerate() {
+                for pk in &list[i + 1..] {
+                    let d = (pi - pk).norm();
+                    longest = longest.max(d);
+                    if d > 0.0 {
+                        scale_sum += d;
+                        scale_n += 1;
+                    }
+                }
+            }
+            if body != 0 && list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
+                return Err(bad(
+                    format!(
+                        "body {body} ({}): all {} joint points coincide",
+                        bld.names[body],
+                        list.len()
+                    ),
+                    0.0,
+                    "zero link length",
+                ));
+            }
+        }
+        let scale = if scale_n > 0 {
+            scale_sum / scale_n as f64
+        } else {
+            1.0
+        };
+        // Spanning tree by breadth-first search from the ground.
+        let mut tree = Vec::with_capacity(n_bodies);
+        let mut seen = vec![false; n_bodies];
+        let mut in_tree = vec![false; joints.len()];
+        let mut parent_edge: Vec<Option<TreeEdge>> = vec![None; n_bodies];
+        seen[0] = true;
+        let mut queue = std::collections::VecDeque::from([0usize]);
+        while let Some(p) = queue.pop_front() {
+            for (j, jt) in joints.iter().enumerate() {
+                for side in 0..2 {
+                    let (me, other) = (jt.sides[side].body, jt.sides[1 - side].body);
+                    if me == p && !seen[other] && !in_tree[j] {
+                        seen[other] = true;
+                        in_tree[j] = true;
+                        let e = TreeEdge {
+                            body: other,
+                            joint: j,
+                            child_side: 1 - side,
+                        };
+                        parent_edge[other] = Some(e);
+                        tree.push(e);
+                        queue.push_back(other);
+                    }
+                }
+            }
+        }
+        if let Some(b) = seen.iter().position(|s| !s) {
+            return Err(Error::Disconnected {
+                body: b,
+                name: bld.names[b].clone(),
+            });
+        }
+        // Path from the root: the body sequence and the entry side point of each body.
+        let path = |mut body: usize| -> Vec<usize> {
+            let mut v = vec![body];
+            while let Some(e) = parent_edge[body] {
+                let j = &joints[e.joint];
+                body = j.sides[1 - e.child_side].body;
+                v.push(body);
+            }
+            v.reverse();
+            v
+        };
+        let entry = |body: usize| -> Option<(usize, usize)> {
+            parent_edge[body].map(|e| (e.joint, e.child_side))
+        };
+        let mut loops = Vec::new();
+        for (j, jt) in joints.iter().enumerate() {
+            if in_tree[j] {
+                continue;
+            }
+            let pa = path(jt.sides[0].body);
+            let pb = path(jt.sides[1].body);
+            let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
+            let lca = pa[common - 1];
+            let mut arms = Vec::new();
+            // Exit point of the LCA towards a and towards b.
+            let exit_towards = |p: &Vec<usize>, k: usize, cut_side: usize| -> (usize, usize) {
+                if k < p.len() {
+                    let e = parent_edge[p[k]].expect("non-root body has a parent edge");
+                    (e.joint, 1 - e.child_side)
+                } else {
+                    (j, cut_side)
+                }
+            };
+            let ea = exit_towards(&pa, common, 0);
+            let eb = exit_towards(&pb, common, 1);
+            arms.push(Arm {
+                body: lca,
+                to: ea,
+                from: eb,
+                sign: 1.0,
+            });
+            for (p, sign, cut_side) in [(&pa, 1.0, 0usize), (&pb, -1.0, 1usize)] {
+                for k in common..p.len() {
+                    let body = p[k];
+                    let from = entry(body).expect("non-root body has an entry");
+                    let to = exit_towards(p, k + 1, cut_side);
+                    arms.push(Arm {
+                        body,
+                        to,
+                        from,
+                        sign,
+                    });
+                }
+            }
+            loops.push(LoopDef { cut_joint: j, arms });
+        }
+        let (ij, theta0) = bld.input.ok_or_else(|| Error::UnknownIndex {
+            kind: "joint",
+            index: usize::MAX,
+            count: joints.len(),
+            item: "PlanarBuilder::input (no input joint given)".into(),
+        })?;
+        finite(|| "input: reference θ".into(), theta0)?;
+        let input = match joints.get(ij.0) {
+            None => {
+                return Err(Error::UnknownIndex {
+                    kind: "joint",
+                    index: ij.0,
+                    count: joints.len(),
+                    item: "PlanarBuilder::input".into(),
+                })
+            }
+            Some(jt) => match (jt.kind, jt.prismatic) {
+                (JointKind::Revolute, _) => Input::Angle {
+                    a: jt.sides[0].body,
+                    b: jt.sides[1].body,
+                },
+                (JointKind::Prismatic { .. }, Some((_, qi))) => Input::Slide { q: qi },
+                _ => {
+                    return Err(Error::UnknownIndex {
+                        kind: "joint",
+                        index: ij.0,
+                        count: joints.len(),
+                        item: "PlanarBuilder::input (a rolling pair cannot be the input)".into(),
+                    })
+                }
+            },
+        };
+        let n_q = n_angles + n_slides;
+        let mut linkage = PlanarLinkage {
+            names: bld.names.clone(),
+            joints,
+            tree,
+            loops,
+            input,
+            n_q,
+            scale,
+            options: bld.options,
+            reference: Configuration::new(n_bodies, n_q),
+            reference_theta: theta0,
+            scratch: RefCell::new(None),
+        };
+        debug_assert_eq!(linkage.equation_count(), n_q);
+        let mut cfg = linkage.configuration();
+        {
+            let parts = cfg.parts_mut();
+            parts.q[..n_angles].copy_from_slice(&bld.guesses[1..]);
+            parts.q[n_angles..].copy_from_slice(&slide_guess);
+        }
+        let mut guard = linkage.scratch.borrow_mut();
+        let scratch = guard.get_or_insert_with(|| linkage.new_scratch());
+        linkage.newton(theta0, &mut cfg, scratch)?;
+        drop(guard);
+        linkage.reference = cfg;
+        Ok(linkage)
+    }
+
+    fn equation_count(&self) -> usize {
+        2 * self.loops.len() + self.joints.iter().filter(|j| j.prismatic.is_some()).count() + 1
+    }
+
+    fn new_scratch(&self) -> Scratch {
+        let n = self.n_q;
+        Scratch {
+            lu: DenseLu::new(n),
+            rhs: vec![0.0; n],
+            tmp: vec![0.0; n],
+            q: vec![0.0; n],
+            q_try: vec![0.0; n],
+            resid: vec![0.0; n],
+            world: vec![[Vec2::zeros(); 2]; self.joints.len()],
+            sc: vec![(0.0, 1.0); self.names.len()],
+            origin: vec![Vec2::zeros(); self.names.len()],
+            prev: None,
+        }
+    }
+
+    /// The loops found from the topology: for each, the index of its cut joint.
+    pub fn loop_joints(&self) -> Vec<JointId> {
+        self.loops.iter().map(|l| JointId(l.cut_joint)).collect()
+    }
+
+    /// The topology: N links and J₁ one-DOF pairs.
+    pub fn topology(&self) -> Topology {
+        Topology::new(self.names.len(), self.joints.len(), 0)
+    }
+
+    /// The input of the reference (first) assembly, rad or m.
+    pub fn reference_theta(&self) -> f64 {
+        self.reference_theta
+    }
+
+    /// The reference assembly solved by [`PlanarBuilder::build`].
+    pub fn reference(&self) -> &Configuration {
+        &self.reference
+    }
+
+    /// The solver options in force.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// Length scale used for the residual tolerance and row scaling, m.
+    pub fn length_scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Largest loop-closure residual |w_a(p_a) − w_b(p_b)| of a solved configuration, m,
+    /// recomputed from its body poses.
+    pub fn residual(&self, cfg: &Configuration) -> f64 {
+        let q = cfg.coordinates();
+        self.loops
+            .iter()
+            .map(|l| {
+                let jt = &self.joints[l.cut_joint];
+                let w = |s: &Side| {
+                    let b = cfg.body(s.body);
+                    b.point(s.local(q)).position
+                };
+                (w(&jt.sides[0]) - w(&jt.sides[1])).norm()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Positions of all bodies and joint points for coordinates q; returns the residual
+    /// vector (scaled loop rows) in `s.resid`.
+    fn positions(&self, theta: f64, q: &[f64], s: &mut Scratch) {
+        s.sc[0] = (0.0, 1.0);
+        s.origin[0] = Vec2::zeros();
+        for b in 1..self.names.len() {
+            s.sc[b] = q[b - 1].sin_cos();
+        }
+        for e in &self.tree {
+            let jt = &self.joints[e.joint];
+            let ps = &jt.sides[1 - e.child_side];
+            let cs = &jt.sides[e.child_side];
+            let w = s.origin[ps.body] + rotate_sc(s.sc[ps.body], ps.local(q));
+            s.origin[e.body] = w - rotate_sc(s.sc[e.body], cs.local(q));
+        }
+        for (j, jt) in self.joints.iter().enumerate() {
+            for k in 0..2 {
+                let sd = &jt.sides[k];
+                s.world[j][k] = s.origin[sd.body] + rotate_sc(s.sc[sd.body], sd.local(q));
+            }
+        }
+        let inv = 1.0 / self.scale;
+        let mut row = 0;
+        for l in &self.loops {
+            let d = s.world[l.cut_joint][0] - s.world[l.cut_joint][1];
+            s.resid[row] = d.x * inv;
+            s.resid[row + 1] = d.y * inv;
+            row += 2;
+        }
+        let ang = |b: usize| if b == 0 { 0.0 } else { q[b - 1] };
+        for jt in &self.joints {
+            if let Some((delta, _)) = jt.prismatic {
+                s.resid[row] = ang(jt.sides[1].body) - ang(jt.sides[0].body) - delta;
+                row += 1;
+            }
+        }
+        s.resid[row] = match self.input {
+            Input::Angle { a, b } => ang(b) - ang(a) - theta,
+            Input::Slide { q: qi } => q[qi] - theta,
+        };
+    }
+
+    /// Fills and factorises the Jacobian Φ_q at the positions in `s`.
+    fn jacobian(&self, s: &mut Scratch) -> crate::math::Pivots {
+        s.lu.clear();
+        let inv = 1.0 / self.scale;
+        let mut row = 0;
+        for l in &self.loops {
+            for arm in &l.arms {
+                let v = s.world[arm.to.0][arm.to.1] - s.world[arm.from.0][arm.from.1];
+                if arm.body != 0 {
+                    let c = perp(v) * (arm.sign * inv);
+                    s.lu.add(row, arm.body - 1, c.x);
+                    s.lu.add(row + 1, arm.body - 1, c.y);
+                }
+                for (pt, sg) in [(arm.to, 1.0), (arm.from, -1.0)] {
+                    let sd = &self.joints[pt.0].sides[pt.1];
+                    if sd.has_lambda() {
+                        let u = rotate_sc(s.sc[sd.body], sd.w) * (arm.sign * sg * inv);
+                        for &(qi, coef) in &sd.lambda.terms[..sd.lambda.len] {
+                            s.lu.add(row, qi, u.x * coef);
+                            s.lu.add(row + 1, qi, u.y * coef);
+                        }
+                    }
+                }
+            }
+            row += 2;
+        }
+        for jt in &self.joints {
+            if jt.prismatic.is_some() {
+                if jt.sides[1].body != 0 {
+                    s.lu.add(row, jt.sides[1].body - 1, 1.0);
+                }
+                if jt.sides[0].body != 0 {
+                    s.lu.add(row, jt.sides[0].body - 1, -1.0);
+                }
+                row += 1;
+            }
+        }
+        match self.input {
+            Input::Angle { a, b } => {
+                if b != 0 {
+                    s.lu.add(row, b - 1, 1.0);
+                }
+                if a != 0 {
+                    s.lu.add(row, a - 1, -1.0);
+                }
+            }
+            Input::Slide { q: qi } => s.lu.set(row, qi, 1.0),
+        }
+        s.lu.factor()
+    }
+
+    fn row_loop(&self, row: usize) -> usize {
+        (row / 2).min(self.loops.len().saturating_sub(1))
+    }
+
+    /// Newton from the q in `cfg` (overwritten with the solution and coefficients).
+    fn newton(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
+        let tol = self.options.tolerance;
+        s.q.copy_from_slice(cfg.coordinates());
+        let mut q = std::mem::take(&mut s.q);
+        self.positions(theta, &q, s);
+        let mut norm = inf_norm(&s.resid);
+        let mut iterations = 0;
+        let result = loop {
+            if !norm.is_finite() {
+                break Err(self.closure_failed(theta, s, iterations));
+            }
+            let piv = self.jacobian(s);
+            if norm <= tol {
+                if piv.ratio > self.options.singular_ratio {
+                    break Err(Error::Singular {
+                        theta,
+                        condition: piv.ratio,
+                        limit: self.options.singular_ratio,
+                        loop_index: self.row_loop(piv.weakest_row),
+                    });
+                }
+                break Ok(());
+            }
+            if iterations >= self.options.max_iterations || !piv.ratio.is_finite() {
+                break Err(self.closure_failed(theta, s, iterations));
+            }
+            iterations += 1;
+            for (r, x) in s.rhs.iter_mut().zip(&s.resid) {
+                *r = -x;
+            }
+            let (lu, rhs, tmp) = (&s.lu, &mut s.rhs, &mut s.tmp);
+            lu.solve(rhs, tmp);
+            // Damped step: halve while the residual does not decrease.
+            let mut t = 1.0;
+            let mut accepted = false;
+            let mut q_try = std::mem::take(&mut s.q_try);
+            for _ in 0..30 {
+                for i in 0..q.len() {
+                    q_try[i] = q[i] + t * s.rhs[i];
+                }
+                self.positions(theta, &q_try, s);
+                let n = inf_norm(&s.resid);
+                if n < norm || n <= tol {
+                    norm = n;
+                    accepted = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            std::mem::swap(&mut q, &mut q_try);
+            s.q_try = q_try;
+            if !accepted {
+                break Err(self.closure_failed(theta, s, iterations));
+            }
+        };
+        if result.is_ok() {
+            self.coefficients(theta, &q, cfg, s);
+        }
+        s.q = q;
+        result
+    }
+
+    fn closure_failed(&self, theta: f64, s: &Scratch, iterations: usize) -> Error {
+        let mut worst = (0usize, 0.0f64);
+        for (i, l) in self.loops.iter().enumerate() {
+            let r = (s.world[l.cut_joint][0] - s.world[l.cut_joint][1]).norm();
+            if !(r <= worst.1) {
+                worst = (i, r);
+            }
+        }
+        Error::ClosureFailed {
+            theta,
+            loop_index: worst.0,
+            residual: worst.1,
+            iterations,
+        }
+    }
+
+    /// With Φ_q factorised at the solution, q′ from Φ_q q′ = −Φ_θ and q″ from
+    /// Φ_q q″ = −γ; then every body's pose and coefficients through the tree.
+    fn coefficients(&self, theta: f64, q: &[f64], cfg: &mut Configuration, s: &mut Scratch) {
+        let n = self.n_q;
+        // First order: Φ_θ is −1 in the input row only.
+        s.rhs.iter_mut().for_each(|x| *x = 0.0);
+        s.rhs[n - 1] = 1.0;
+        s.lu.solve(&mut s.rhs, &mut s.tmp);
+        let parts = cfg.parts_mut();
+        parts.q.copy_from_slice(q);
+        parts.q_h.copy_from_slice(&s.rhs);
+        // Second order: γ, the second directional derivative of Φ along q′.
+        let qh = &*parts.q_h;
+        let rate = |b: usize| if b == 0 { 0.0 } else { qh[b - 1] };
+        let inv = 1.0 / self.scale;
+        let mut row = 0;
+        for l in &self.loops {
+            let mut gs = Vec2::zeros();
+            for arm in &l.arms {
+                let v = s.world[arm.to.0][arm.to.1] - s.world[arm.from.0][arm.from.1];
+                let w = rate(arm.body);
+                let mut t = -v * (w * w);
+                for (pt, sg) in [(arm.to, 1.0), (arm.from, -1.0)] {
+                    let sd = &self.joints[pt.0].sides[pt.1];
+                    if sd.has_lambda() {
+                        let u = rotate_sc(s.sc[sd.body], sd.w);
+                        t += perp(u) * (2.0 * w * sd.lambda.rate(qh) * sg);
+                    }
+                }
+                gs += t * arm.sign;
+            }
+            s.rhs[row] = -gs.x * inv;
+            s.rhs[row + 1] = -gs.y * inv;
+            row += 2;
+        }
+        for r in row..n {
+            s.rhs[r] = 0.0;
+        }
+        s.lu.solve(&mut s.rhs, &mut s.tmp);
+        parts.q_h_prime.copy_from_slice(&s.rhs);
+        let (qh, qhh) = (&*parts.q_h, &*parts.q_h_prime);
+        let bodies = &mut *parts.bodies;
+        bodies[0] = BodyKinematics::default();
+        for b in 1..self.names.len() {
+            bodies[b].angle = q[b - 1];
+            bodies[b].h = qh[b - 1];
+            bodies[b].h_prime = qhh[b - 1];
+        }
+        for e in &self.tree {
+            let jt = &self.joints[e.joint];
+            let ps = &jt.sides[1 - e.child_side];
+            let cs = &jt.sides[e.child_side];
+            let parent = bodies[ps.body];
+            let (p, pd, pdd) = side_point(&parent, ps, s.sc[ps.body], q, qh, qhh);
+            let child = &mut bodies[e.body];
+            // The child's own arm to its entry point, with the origin solved for.
+            let mut probe = *child;
+            probe.origin = Vec2::zeros();
+            probe.origin_h = Vec2::zeros();
+            probe.origin_h_prime = Vec2::zeros();
+            let (c, cd, cdd) = side_point(&probe, cs, s.sc[e.body], q, qh, qhh);
+            child.origin = p - c;
+            child.origin_h = pd - cd;
+            child.origin_h_prime = pdd - cdd;
+        }
+        drop(parts);
+        cfg.mark_solved(theta);
+    }
+
+    fn solve_inner(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
+        if !cfg.is_solved() {
+            cfg.clone_from(&self.reference);
+        }
+        let start = cfg.theta();
+        let span = theta - start;
+        let steps = (span.abs() / self.options.max_step).ceil().max(1.0) as usize;
+        let mut prev = s.prev.take().unwrap_or_else(|| cfg.clone());
+        let mut result = Ok(());
+        for k in 1..=steps {
+            let target = if k == steps {
+                theta
+            } else {
+                start + span * (k as f64 / steps as f64)
+            };
+            if let Err(e) = self.step_to(target, cfg, &mut prev, s, 0) {
+                result = Err(e);
+                break;
+            }
+        }
+        s.prev = Some(prev);
+        result
+    }
+
+    /// One continuation step from the solution in `cfg` to `theta`, halving on a
+    /// suspected branch jump.
+    fn step_to(
+        &self,
+        theta: f64,
+        cfg: &mut Configuration,
+        prev: &mut Configuration,
+        s: &mut Scratch,
+        depth: usize,
+    ) -> Result<()> {
+        let t0 = cfg.theta();
+        let dt = theta - t0;
+        prev.clone_from(cfg);
+        {
+            let parts = cfg.parts_mut();
+            for i in 0..self.n_q {
+                parts.q[i] += parts.q_h[i] * dt + 0.5 * parts.q_h_prime[i] * dt * dt;
+            }
+        }
+        let outcome = self.newton(theta, cfg, s);
+        let jump = match outcome {
+            Ok(()) => self.branch_check(theta, dt, prev, cfg),
+            Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
+                theta,
+                loop_index: 0,
+                residual: f64::NAN,
+                iterations: 0,
+            }),
+            Err(e) => return Err(e),
+        };
+        match jump {
+            None => Ok(()),
+            Some(e) => {
+                cfg.clone_from(prev);
+                if depth >= 12 {
+                    if let Err(err) = outcome {
+                        return Err(err);
+                    }
+                    return Err(e);
+                }
+                let mid = t0 + 0.5 * dt;
+                self.step_to(mid, cfg, prev, s, depth + 1)?;
+                self.step_to(theta, cfg, prev, s, depth + 1)
+            }
+        }
+    }
+
+    fn branch_check(
+        &self,
+        theta: f64,
+        dt: f64,
+        prev: &Configuration,
+        cfg: &Configuration,
+    ) -> Option<Error> {
+        let (q0, q1) = (prev.coordinates(), cfg.coordinates());
+        let (d1, d2) = (prev.coordinates_h(), prev.coordinates_h_prime());
+        for i in 0..self.n_q {
+            let predicted = d1[i] * dt + 0.5 * d2[i] * dt * dt;
+            let jump = q1[i] - q0[i];
+            let allowed =
+                self.options.branch_tolerance * (d1[i] * dt).abs().max(predicted.abs()) + 1e-9;
+            if (jump - predicted).abs() > allowed {
+                return Some(Error::BranchJump {
+                    theta,
+                    coordinate: i,
+                    jump,
+                    predicted,
+                });
+            }
+        }
+        None
+    }
+}
+
+/// World position of a side point and its first and second θ-derivatives.
+fn side_point(
+    body: &BodyKinematics,
+    sd: &Side,
+    sc: (f64, f64),
+    q: &[f64],
+    qh: &[f64],
+    qhh: &[f64],
+) -> (Vec2, Vec2, Vec2) {
+    let arm = rotate_sc(sc, sd.local(q));
+    let ap = perp(arm);
+    let p = body.origin + arm;
+    let mut pd = body.origin_h + ap * body.h;
+    let mut pdd = body.origin_h_prime + ap * body.h_prime - arm * (body.h * body.h);
+    if sd.has_lambda() {
+        let u = rotate_sc(sc, sd.w);
+        let (l1, l2) = (sd.lambda.rate(qh), sd.lambda.rate(qhh));
+        pd += u * l1;
+        pdd += perp(u) * (2.0 * body.h * l1) + u * l2;
+    }
+    (p, pd, pdd)
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| {
+        if x.abs() > m || x.is_nan() {
+            x.abs()
+        } else {
+            m
+        }
+    })
+}
+
+impl Linkage for PlanarLinkage {
+    fn body_count(&self) -> usize {
+        self.names.len()
+    }
+
+    fn body_name(&self, index: usize) -> &str {
+        &self.names[index]
+    }
+
+    fn coordinate_count(&self) -> usize {
+        self.n_q
+    }
+
+    fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
+        finite(|| "input θ".into(), theta)?;
+        if config.bodies().len() != self.names.len() || config.coordinates().len() != self.n_q {
+            return Err(Error::UnknownIndex {
+                kind: "body",
+                index: config.bodies().len(),
+                count: self.names.len(),
+                item: "PlanarLinkage::solve (configuration made for another linkage)".into(),
+            });
+        }
+        let mut guard = self.scratch.borrow_mut();
+        let s = guard.get_or_insert_with(|| self.new_scratch());
+        self.solve_inner(theta, config, s)
+    }
+
+    fn joints(&self) -> Vec<JointView> {
+        self.joints
+            .iter()
+            .map(|j| JointView {
+                a: j.sides[0].body,
+                point_a: j.sides[0].p0,
+                b: j.sides[1].body,
+                point_b: j.sides[1].p0,
+                kind: j.kind,
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,172 @@
+//! Small numeric helpers shared by the layers: 2-vectors and an allocation-free dense LU.
+
+/// A plane vector, m (or m per unit of input for coefficients).
+pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// Rotates `v` by +90°: k × v = (−v_y, v_x).
+#[inline]
+pub fn perp(v: Vec2) -> Vec2 {
+    Vec2::new(-v.y, v.x)
+}
+
+/// Rotates `v` by the angle `phi` (rad, counter-clockwise).
+#[inline]
+pub fn rotate(phi: f64, v: Vec2) -> Vec2 {
+    let (s, c) = phi.sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// Rotates `v` given the precomputed (sin φ, cos φ).
+#[inline]
+pub(crate) fn rotate_sc(sc: (f64, f64), v: Vec2) -> Vec2 {
+    let (s, c) = sc;
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// Dense square LU factorisation with partial pivoting, in place, allocation-free after
+/// construction.
+#[derive(Debug, Clone)]
+pub(crate) struct DenseLu {
+    n: usize,
+    /// Row-major n×n matrix, overwritten by L (unit lower, below diagonal) and U.
+    pub(crate) a: Vec<f64>,
+    perm: Vec<usize>,
+}
+
+/// What the factorisation found about the matrix.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Pivots {
+    /// Largest |pivot| / smallest |pivot| (∞ when a pivot is exactly zero).
+    pub(crate) ratio: f64,
+    /// Original row index of the smallest pivot.
+    pub(crate) weakest_row: usize,
+}
+
+impl DenseLu {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            n,
+            a: vec![0.0; n * n],
+            perm: (0..n).collect(),
+        }
+    }
+
+    #[inline]
+    pub(crate) fn set(&mut self, row: usize, col: usize, value: f64) {
+        self.a[row * self.n + col] = value;
+    }
+
+    #[inline]
+    pub(crate) fn add(&mut self, row: usize, col: usize, value: f64) {
+        self.a[row * self.n + col] += value;
+    }
+
+    pub(crate) fn clear(&mut self) {
+        self.a.iter_mut().for_each(|x| *x = 0.0);
+    }
+
+    /// Factorises the matrix in place and reports the pivot ratio (a cheap condition
+    /// measure: for a well-scaled matrix it tracks the 1-norm condition number).
+    pub(crate) fn factor(&mut self) -> Pivots {
+        let n = self.n;
+        for (i, p) in self.perm.iter_mut().enumerate() {
+            *p = i;
+        }
+        let (mut max_piv, mut min_piv, mut weakest) = (0.0f64, f64::INFINITY, 0usize);
+        for k in 0..n {
+            let mut p = k;
+            let mut best = self.a[k * n + k].abs();
+            for r in k + 1..n {
+                let v = self.a[r * n + k].abs();
+                if v > best {
+                    best = v;
+                    p = r;
+                }
+            }
+            if p != k {
+                for c in 0..n {
+                    self.a.swap(k * n + c, p * n + c);
+                }
+                self.perm.swap(k, p);
+            }
+            max_piv = max_piv.max(best);
+            if best < min_piv {
+                min_piv = best;
+                weakest = self.perm[k];
+            }
+            if best == 0.0 {
+                continue;
+            }
+            let inv = 1.0 / self.a[k * n + k];
+            for r in k + 1..n {
+                let f = self.a[r * n + k] * inv;
+                if f != 0.0 {
+                    self.a[r * n + k] = f;
+                    for c in k + 1..n {
+                        self.a[r * n + c] -= f * self.a[k * n + c];
+                    }
+                }
+            }
+        }
+        let ratio = if min_piv > 0.0 {
+            max_piv / min_piv
+        } else {
+            f64::INFINITY
+        };
+        Pivots {
+            ratio,
+            weakest_row: weakest,
+        }
+    }
+
+    /// Solves A·x = b in place (b becomes x) with the factorisation; `tmp` has length n.
+    pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
+        let n = self.n;
+        for i in 0..n {
+            tmp[i] = b[self.perm[i]];
+        }
+        for i in 0..n {
+            let mut s = tmp[i];
+            for j in 0..i {
+                s -= self.a[i * n + j] * tmp[j];
+            }
+            tmp[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = tmp[i];
+            for j in i + 1..n {
+                s -= self.a[i * n + j] * tmp[j];
+            }
+            tmp[i] = s / self.a[i * n + i];
+        }
+        b.copy_from_slice(&tmp[..n]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lu_solves_a_permuted_system() {
+        let mut lu = DenseLu::new(3);
+        let m = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 1.0]];
+        for (r, row) in m.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                lu.set(r, c, *v);
+            }
+        }
+        let piv = lu.factor();
+        assert!(piv.ratio.is_finite());
+        let x = [1.0, -2.0, 0.5];
+        let mut b: Vec<f64> = m
+            .iter()
+            .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
+            .collect();
+        let mut tmp = [0.0; 3];
+        lu.solve(&mut b, &mut tmp);
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14);
+        }
+    }
+}
