@@ -5,10 +5,15 @@
 pub mod error;
 
 pub use error::{Error, Result};
+pub mod eom;
 pub mod kinematics;
 pub mod linkage;
 mod math;
 
+pub use eom::{
+    cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
+    PointForce, SpringDamper, Terms, Torque, TorqueLaw, TorsionSpringDamper,
+};
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
     Assembly, BodyId, FourBar, GrashofClass, JointId, JointKind, Linkage, PlanarBuilder,

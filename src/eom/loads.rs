@@ -1,0 +1,403 @@
+//! Loads and their generalised moments Q = Σ F·h_g + T·h.
+
+use crate::eom::MassProperties;
+use crate::error::{finite, non_negative, positive, Error};
+use crate::kinematics::Configuration;
+use crate::math::Vec2;
+use crate::Result;
+use std::fmt;
+use std::sync::Arc;
+
+/// What a load sees when it is evaluated.
+#[derive(Debug, Clone, Copy)]
+pub struct LoadContext<'a> {
+    /// Time, s.
+    pub t: f64,
+    /// Input coordinate θ, rad (or m).
+    pub theta: f64,
+    /// Input rate θ̇, rad/s (or m/s).
+    pub omega: f64,
+    /// The solved configuration at θ.
+    pub config: &'a Configuration,
+    /// Mass properties of every body, by body index.
+    pub masses: &'a [MassProperties],
+}
+
+/// A load on a mechanism, reduced to its generalised moment about the input.
+///
+/// Implement [`Load::generalised`]; conservative loads also give [`Load::potential`], and
+/// loads whose work does not depend on the path give [`Load::work`] (otherwise the
+/// simulation integrates their power).
+pub trait Load: fmt::Debug + Send + Sync {
+    /// Generalised moment M_k (N·m per rad of input, or N per m for a slider input).
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64;
+
+    /// Potential energy V (J) of a conservative load, `None` otherwise.
+    fn potential(&self, _config: &Configuration, _masses: &[MassProperties]) -> Option<f64> {
+        None
+    }
+
+    /// The part of [`Load::generalised`] that does not derive from [`Load::potential`]
+    /// (a damper's share of a spring-damper), whose power the simulation integrates.
+    /// Default: all of it for a load without a potential, none for one with a potential.
+    fn non_conservative(&self, ctx: &LoadContext<'_>, potential: bool) -> f64 {
+        if potential {
+            0.0
+        } else {
+            self.generalised(ctx)
+        }
+    }
+
+    /// Exact work (J) done between two configurations when it is path-independent and
+    /// the load is not conservative (a constant torque); `None` otherwise.
+    fn work(&self, _from: &Configuration, _to: &Configuration) -> Option<f64> {
+        None
+    }
+
+    /// A short name for reports and CSV headers.
+    fn name(&self) -> String;
+
+    /// Checks the body indices against the linkage's `body_count`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownIndex`] for a body that does not exist.
+    fn validate(&self, _body_count: usize) -> Result<()> {
+        Ok(())
+    }
+}
+
+fn check_body(body: usize, count: usize, item: &str) -> Result<()> {
+    if body < count {
+        Ok(())
+    } else {
+        Err(Error::UnknownIndex {
+            kind: "body",
+            index: body,
+            count,
+            item: item.into(),
+        })
+    }
+}
+
+/// A torque as a function of time and state.
+#[derive(Clone)]
+pub enum TorqueLaw {
+    /// T (N·m), constant.
+    Constant(f64),
+    /// A DC-motor line T = T₀(1 − ω/ω₀), with ω the relative angular speed of the two
+    /// bodies (rad/s).
+    MotorLine {
+        /// Stall torque T₀, N·m.
+        stall_torque: f64,
+        /// No-load speed ω₀, rad/s.
+        no_load_speed: f64,
+    },
+    /// Any law T(t, θ, θ̇) (s, rad, rad/s → N·m).
+    Custom(Arc<dyn Fn(f64, f64, f64) -> f64 + Send + Sync>),
+}
+
+impl fmt::Debug for TorqueLaw {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TorqueLaw::Constant(t) => write!(f, "Constant({t})"),
+            TorqueLaw::MotorLine {
+                stall_torque,
+                no_load_speed,
+            } => write!(f, "MotorLine({stall_torque}, {no_load_speed})"),
+            TorqueLaw::Custom(_) => write!(f, "Custom(..)"),
+        }
+    }
+}
+
+/// A torque T on body `on` with its reaction −T on body `reaction` (a drive between a
+/// shaft and its housing): M = T·(h_on − h_reaction).
+///
+/// # Example
+/// ```
+/// use linkdyn::{Torque, TorqueLaw};
+/// let drive = Torque::new(1, 0, TorqueLaw::Constant(0.004))?; // crank 1 against ground 0
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Torque {
+    on: usize,
+    reaction: usize,
+    law: TorqueLaw,
+}
+
+impl Torque {
+    /// A torque on body `on` reacting on body `reaction`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-finite constant or motor parameter, or
+    /// `on == reaction`.
+    pub fn new(on: usize, reaction: usize, law: TorqueLaw) -> Result<Self> {
+        match &law {
+            TorqueLaw::Constant(t) => {
+                finite(|| "torque: constant value".into(), *t)?;
+            }
+            TorqueLaw::MotorLine {
+                stall_torque,
+                no_load_speed,
+            } => {
+                finite(|| "torque: stall torque".into(), *stall_torque)?;
+                positive(|| "torque: no-load speed".into(), *no_load_speed)?;
+            }
+            TorqueLaw::Custom(_) => {}
+        }
+        if on == reaction {
+            return Err(Error::InvalidParameter {
+                item: format!("torque on body {on} with reaction on body {reaction}"),
+                value: on as f64,
+                reason: "the two bodies must differ",
+            });
+        }
+        Ok(Self { on, reaction, law })
+    }
+
+    /// The torque (N·m) at a state.
+    pub fn torque(&self, ctx: &LoadContext<'_>) -> f64 {
+        let rel = ctx.config.body(self.on).h - ctx.config.body(self.reaction).h;
+        match &self.law {
+            TorqueLaw::Constant(t) => *t,
+            TorqueLaw::MotorLine {
+                stall_torque,
+                no_load_speed,
+            } => stall_torque * (1.0 - rel * ctx.omega / no_load_speed),
+            TorqueLaw::Custom(f) => f(ctx.t, ctx.theta, ctx.omega),
+        }
+    }
+}
+
+impl Load for Torque {
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+        let rel = ctx.config.body(self.on).h - ctx.config.body(self.reaction).h;
+        self.torque(ctx) * rel
+    }
+    fn work(&self, from: &Configuration, to: &Configuration) -> Option<f64> {
+        match self.law {
+            TorqueLaw::Constant(t) => {
+                let rel = |c: &Configuration| c.body(self.on).angle - c.body(self.reaction).angle;
+                Some(t * (rel(to) - rel(from)))
+            }
+            _ => None,
+        }
+    }
+    fn name(&self) -> String {
+        format!("torque_{}_{}", self.on, self.reaction)
+    }
+    fn validate(&self, n: usize) -> Result<()> {
+        check_body(self.on, n, "torque: body")?;
+        check_body(self.reaction, n, "torque: reaction body")
+    }
+}
+
+/// Uniform gravity g⃗ (m/s²) on every body's centre of gravity: M = Σ mᵢ g⃗·h_gᵢ,
+/// V = −Σ mᵢ g⃗·r_gᵢ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gravity {
+    /// Acceleration of gravity in the ground frame, m/s².
+    pub g: Vec2,
+}
+
+impl Gravity {
+    /// Gravity of magnitude `g` (m/s²) along −y.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite g.
+    pub fn down(g: f64) -> Result<Self> {
+        Self::on_slope(g, 0.0)
+    }
+
+    /// Gravity on a slope: the ground frame's x axis runs along the slope, downhill for
+    /// γ > 0 (rad), so g⃗ = g·(sin γ, −cos γ).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite g or a non-finite γ.
+    pub fn on_slope(g: f64, gamma: f64) -> Result<Self> {
+        non_negative(|| "gravity: g".into(), g)?;
+        finite(|| "gravity: slope angle".into(), gamma)?;
+        Ok(Self {
+            g: Vec2::new(gamma.sin(), -gamma.cos()) * g,
+        })
+    }
+}
+
+impl Load for Gravity {
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+        ctx.masses
+            .iter()
+            .zip(ctx.config.bodies())
+            .skip(1)
+            .map(|(m, b)| m.mass * self.g.dot(&b.point(m.cg).h))
+            .sum()
+    }
+    fn potential(&self, config: &Configuration, masses: &[MassProperties]) -> Option<f64> {
+        Some(
+            -masses
+                .iter()
+                .zip(config.bodies())
+                .skip(1)
+                .map(|(m, b)| m.mass * self.g.dot(&b.point(m.cg).position))
+                .sum::<f64>(),
+        )
+    }
+    fn name(&self) -> String {
+        "gravity".into()
+    }
+}
+
+/// A force F (N, ground frame, fixed direction) at a point of a body: M = F·h_g.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointForce {
+    /// Body index.
+    pub body: usize,
+    /// Point in the body frame, m.
+    pub point: Vec2,
+    /// Force in the ground frame, N.
+    pub force: Vec2,
+}
+
+impl Load for PointForce {
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+        self.force
+            .dot(&ctx.config.body(self.body).point(self.point).h)
+    }
+    fn potential(&self, config: &Configuration, _: &[MassProperties]) -> Option<f64> {
+        Some(
+            -self
+                .force
+                .dot(&config.body(self.body).point(self.point).position),
+        )
+    }
+    fn name(&self) -> String {
+        format!("force_{}", self.body)
+    }
+    fn validate(&self, n: usize) -> Result<()> {
+        check_body(self.body, n, "point force: body")
+    }
+}
+
+/// A linear spring and viscous damper in parallel between two body points:
+/// tension = k(L − L₀) + c·L̇, M = −tension·dL/dθ, V = ½k(L − L₀)².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringDamper {
+    /// First end: body index and point (body frame, m).
+    pub a: (usize, Vec2),
+    /// Second end.
+    pub b: (usize, Vec2),
+    /// Stiffness k, N/m.
+    pub stiffness: f64,
+    /// Free length L₀, m.
+    pub free_length: f64,
+    /// Viscous coefficient c, N·s/m.
+    pub damping: f64,
+}
+
+impl SpringDamper {
+    /// A spring-damper, validated (k, L₀, c finite and ≥ 0).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite parameter.
+    pub fn new(
+        a: (usize, Vec2),
+        b: (usize, Vec2),
+        stiffness: f64,
+        free_length: f64,
+        damping: f64,
+    ) -> Result<Self> {
+        non_negative(|| "spring: stiffness".into(), stiffness)?;
+        non_negative(|| "spring: free length".into(), free_length)?;
+        non_negative(|| "damper: coefficient".into(), damping)?;
+        for p in [a.1, b.1] {
+            finite(|| "spring: end point".into(), p.x)?;
+            finite(|| "spring: end point".into(), p.y)?;
+        }
+        Ok(Self {
+            a,
+            b,
+            stiffness,
+            free_length,
+            damping,
+        })
+    }
+
+    /// Length L (m) and dL/dθ (m per unit input).
+    fn length(&self, config: &Configuration) -> (f64, f64) {
+        let pa = config.body(self.a.0).point(self.a.1);
+        let pb = config.body(self.b.0).point(self.b.1);
+        let d = pb.position - pa.position;
+        let l = d.norm();
+        if l == 0.0 {
+            return (0.0, 0.0);
+        }
+        (l, d.dot(&(pb.h - pa.h)) / l)
+    }
+}
+
+impl Load for SpringDamper {
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+        let (l, dl) = self.length(ctx.config);
+        let tension = self.stiffness * (l - self.free_length) + self.damping * dl * ctx.omega;
+        -tension * dl
+    }
+    fn non_conservative(&self, ctx: &LoadContext<'_>, _potential: bool) -> f64 {
+        let (_, dl) = self.length(ctx.config);
+        -self.damping * dl * dl * ctx.omega
+    }
+    fn potential(&self, config: &Configuration, _: &[MassProperties]) -> Option<f64> {
+        let (l, _) = self.length(config);
+        Some(0.5 * self.stiffness * (l - self.free_length).powi(2))
+    }
+    fn name(&self) -> String {
+        format!("spring_{}_{}", self.a.0, self.b.0)
+    }
+    fn validate(&self, n: usize) -> Result<()> {
+        check_body(self.a.0, n, "spring: body a")?;
+        check_body(self.b.0, n, "spring: body b")
+    }
+}
+
+/// A torsional spring and damper at a joint between bodies a and b:
+/// torque on b = −k(φ_b − φ_a − φ₀) − c(φ̇_b − φ̇_a), V = ½k(φ_b − φ_a − φ₀)².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorsionSpringDamper {
+    /// Body a.
+    pub a: usize,
+    /// Body b.
+    pub b: usize,
+    /// Stiffness k, N·m/rad.
+    pub stiffness: f64,
+    /// Relative angle at rest φ₀, rad.
+    pub rest_angle: f64,
+    /// Viscous coefficient c, N·m·s/rad.
+    pub damping: f64,
+}
+
+impl Load for TorsionSpringDamper {
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+        let (ba, bb) = (ctx.config.body(self.a), ctx.config.body(self.b));
+        let rel_h = bb.h - ba.h;
+        let torque = -self.stiffness * (bb.angle - ba.angle - self.rest_angle)
+            - self.damping * rel_h * ctx.omega;
+        torque * rel_h
+    }
+    fn non_conservative(&self, ctx: &LoadContext<'_>, _potential: bool) -> f64 {
+        let rel_h = ctx.config.body(self.b).h - ctx.config.body(self.a).h;
+        -self.damping * rel_h * rel_h * ctx.omega
+    }
+    fn potential(&self, config: &Configuration, _: &[MassProperties]) -> Option<f64> {
+        let d = config.body(self.b).angle - config.body(self.a).angle - self.rest_angle;
+        Some(0.5 * self.stiffness * d * d)
+    }
+    fn name(&self) -> String {
+        format!("torsion_{}_{}", self.a, self.b)
+    }
+    fn validate(&self, n: usize) -> Result<()> {
+        check_body(self.a, n, "torsion spring: body a")?;
+        check_body(self.b, n, "torsion spring: body b")?;
+        non_negative(|| "torsion spring: stiffness".into(), self.stiffness)?;
+        non_negative(|| "torsion damper: coefficient".into(), self.damping)?;
+        finite(|| "torsion spring: rest angle".into(), self.rest_angle).map(|_| ())
+    }
+}

@@ -1,0 +1,238 @@
+//! The generalised equation of motion I(θ)·θ̈ + C(θ)·θ̇² = M(t, θ, θ̇) of any [`Linkage`].
+
+mod impact;
+mod loads;
+mod mass;
+
+pub use impact::{cross_inertia, impact_speed};
+pub use loads::{
+    Gravity, Load, LoadContext, PointForce, SpringDamper, Torque, TorqueLaw, TorsionSpringDamper,
+};
+pub use mass::MassProperties;
+
+use crate::error::Error;
+use crate::kinematics::Configuration;
+use crate::linkage::Linkage;
+use crate::Result;
+
+/// I, C and M at one state, and the acceleration they give.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Terms {
+    /// Generalised inertia I(θ), kg·m² for a crank input (kg for a slider input).
+    pub inertia: f64,
+    /// C(θ) = ½ dI/dθ, kg·m² per rad.
+    pub centripetal: f64,
+    /// Generalised moment M(t, θ, θ̇), N·m.
+    pub moment: f64,
+    /// θ̈ = (M − C·θ̇²)/I, rad/s².
+    pub acceleration: f64,
+}
+
+/// The generalised (Eksergian) equation of motion of a single-DOF linkage with mass
+/// properties per body and a list of loads.
+///
+/// I = Σ mᵢ|h_gᵢ|² + Jᵢhᵢ², C = Σ mᵢ h_gᵢ·h_gᵢ′ + Jᵢhᵢhᵢ′, M = Σ_k M_k.
+///
+/// # Example: a compound pendulum as a four-bar's crank
+/// ```
+/// use linkdyn::{FourBar, Assembly, GeneralisedEom, MassProperties, Gravity, Linkage, Vec2};
+/// let fb = FourBar::new(0.1, 0.03, 0.09, 0.07, Assembly::Open)?;
+/// let masses = vec![
+///     MassProperties::massless(),
+///     MassProperties::uniform_bar(0.1, Vec2::zeros(), Vec2::new(0.03, 0.0))?,
+///     MassProperties::uniform_bar(0.3, Vec2::zeros(), Vec2::new(0.09, 0.0))?,
+///     MassProperties::uniform_bar(0.2, Vec2::zeros(), Vec2::new(0.07, 0.0))?,
+/// ];
+/// let eom = GeneralisedEom::new(fb, masses)?.with_load(Gravity::down(9.81)?)?;
+/// let mut cfg = eom.linkage().configuration();
+/// let terms = eom.terms(0.0, 1.0, 0.0, &mut cfg)?;
+/// assert!(terms.inertia > 0.0);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+#[derive(Debug)]
+pub struct GeneralisedEom<L> {
+    linkage: L,
+    masses: Vec<MassProperties>,
+    loads: Vec<Box<dyn Load>>,
+}
+
+impl<L: Linkage> GeneralisedEom<L> {
+    /// The equation of motion of `linkage` with `masses[i]` for body i (the ground's entry
+    /// is ignored).
+    ///
+    /// # Errors
+    /// [`Error::UnknownIndex`] when `masses` does not have one entry per body.
+    pub fn new(linkage: L, masses: Vec<MassProperties>) -> Result<Self> {
+        if masses.len() != linkage.body_count() {
+            return Err(Error::UnknownIndex {
+                kind: "body",
+                index: masses.len(),
+                count: linkage.body_count(),
+                item: "GeneralisedEom::new: one MassProperties per body".into(),
+            });
+        }
+        for (i, m) in masses.iter().enumerate() {
+            MassProperties::new(m.mass, m.cg, m.inertia).map_err(|e| match e {
+                Error::InvalidParameter {
+                    item,
+                    value,
+                    reason,
+                } => Error::InvalidParameter {
+                    item: format!("body {i} ({}): {item}", linkage.body_name(i)),
+                    value,
+                    reason,
+                },
+                other => other,
+            })?;
+        }
+        Ok(Self {
+            linkage,
+            masses,
+            loads: Vec::new(),
+        })
+    }
+
+    /// Adds a load.
+    ///
+    /// # Errors
+    /// The load's own [`Load::validate`] against the linkage's bodies.
+    pub fn with_load(mut self, load: impl Load + 'static) -> Result<Self> {
+        self.add_load(Box::new(load))?;
+        Ok(self)
+    }
+
+    /// Adds a boxed load.
+    ///
+    /// # Errors
+    /// As [`Self::with_load`].
+    pub fn add_load(&mut self, load: Box<dyn Load>) -> Result<()> {
+        load.validate(self.linkage.body_count())?;
+        self.loads.push(load);
+        Ok(())
+    }
+
+    /// The linkage.
+    pub fn linkage(&self) -> &L {
+        &self.linkage
+    }
+
+    /// The linkage, mutably (e.g. to re-pin a support point). Loads and masses stay.
+    pub fn linkage_mut(&mut self) -> &mut L {
+        &mut self.linkage
+    }
+
+    /// Mass properties by body.
+    pub fn masses(&self) -> &[MassProperties] {
+        &self.masses
+    }
+
+    /// The loads, in the order added.
+    pub fn loads(&self) -> &[Box<dyn Load>] {
+        &self.loads
+    }
+
+    /// Solves the linkage at θ into `config` and evaluates I, C, M and θ̈.
+    ///
+    /// # Errors
+    /// The linkage's solve errors; [`Error::NonPositiveInertia`] where I ≤ 0 (a massless
+    /// mechanism); [`Error::NonFinite`] for a non-finite moment.
+    pub fn terms(
+        &self,
+        t: f64,
+        theta: f64,
+        omega: f64,
+        config: &mut Configuration,
+    ) -> Result<Terms> {
+        self.linkage.solve(theta, config)?;
+        self.terms_at(t, omega, config)
+    }
+
+    /// I, C, M and θ̈ at an already solved configuration.
+    ///
+    /// # Errors
+    /// As [`Self::terms`], without the solve.
+    pub fn terms_at(&self, t: f64, omega: f64, config: &Configuration) -> Result<Terms> {
+        let theta = config.theta();
+        let (inertia, centripetal) = self.inertia_terms(config);
+        if !(inertia > 0.0) {
+            return Err(Error::NonPositiveInertia { theta, inertia });
+        }
+        let moment = self.moment(t, omega, config);
+        if !moment.is_finite() {
+            return Err(Error::NonFinite {
+                what: "generalised moment",
+                t,
+                theta,
+                omega,
+            });
+        }
+        Ok(Terms {
+            inertia,
+            centripetal,
+            moment,
+            acceleration: (moment - centripetal * omega * omega) / inertia,
+        })
+    }
+
+    /// (I, C) at a solved configuration.
+    pub fn inertia_terms(&self, config: &Configuration) -> (f64, f64) {
+        let mut i = 0.0;
+        let mut c = 0.0;
+        for (m, b) in self.masses.iter().zip(config.bodies()).skip(1) {
+            if m.mass != 0.0 {
+                let p = b.point(m.cg);
+                i += m.mass * p.h.norm_squared();
+                c += m.mass * p.h.dot(&p.h_prime);
+            }
+            i += m.inertia * b.h * b.h;
+            c += m.inertia * b.h * b.h_prime;
+        }
+        (i, c)
+    }
+
+    /// M(t, θ, θ̇) at a solved configuration, N·m.
+    pub fn moment(&self, t: f64, omega: f64, config: &Configuration) -> f64 {
+        let ctx = self.context(t, omega, config);
+        self.loads.iter().map(|l| l.generalised(&ctx)).sum()
+    }
+
+    /// The context loads are evaluated in.
+    pub fn context<'a>(&'a self, t: f64, omega: f64, config: &'a Configuration) -> LoadContext<'a> {
+        LoadContext {
+            t,
+            theta: config.theta(),
+            omega,
+            config,
+            masses: &self.masses,
+        }
+    }
+
+    /// Kinetic energy ½·I·θ̇², J.
+    pub fn kinetic_energy(&self, omega: f64, config: &Configuration) -> f64 {
+        0.5 * self.inertia_terms(config).0 * omega * omega
+    }
+
+    /// Potential energy of the conservative loads (gravity, springs), J.
+    pub fn potential_energy(&self, config: &Configuration) -> f64 {
+        self.loads
+            .iter()
+            .filter_map(|l| l.potential(config, &self.masses))
+            .sum()
+    }
+
+    /// Generalised moment of the non-conservative part of each load, into `out`
+    /// (length = number of loads), N·m.
+    pub fn non_conservative_into(
+        &self,
+        t: f64,
+        omega: f64,
+        config: &Configuration,
+        out: &mut [f64],
+    ) {
+        let ctx = self.context(t, omega, config);
+        for (o, l) in out.iter_mut().zip(&self.loads) {
+            let has_v = l.potential(config, &self.masses).is_some();
+            *o = l.non_conservative(&ctx, has_v);
+        }
+    }
+}
