@@ -9,6 +9,8 @@ pub mod eom;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+#[cfg(feature = "quadruped")]
+pub mod quadruped;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,

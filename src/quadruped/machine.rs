@@ -1,0 +1,412 @@
+//! The whole walking machine as one single-DOF linkage per support foot.
+
+use crate::eom::MassProperties;
+use crate::error::{finite, non_negative, positive, Error};
+use crate::linkage::{BodyId, JointId, PlanarBuilder, PlanarLinkage, Topology};
+use crate::math::{rotate, Vec2};
+use crate::quadruped::geometry::{LegDimensions, LegPose, LegSide};
+use crate::Result;
+use std::f64::consts::PI;
+
+/// The four legs, in the paper's order of Table 2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Leg {
+    /// Left front.
+    LeftFront,
+    /// Left rear.
+    LeftRear,
+    /// Right front.
+    RightFront,
+    /// Right rear.
+    RightRear,
+}
+
+impl Leg {
+    /// All legs in the order LF, LR, RF, RR.
+    pub const ALL: [Leg; 4] = [Leg::LeftFront, Leg::LeftRear, Leg::RightFront, Leg::RightRear];
+
+    /// Index 0..4 in [`Leg::ALL`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The paper's abbreviation: `"LF"`, `"LR"`, `"RF"`, `"RR"`.
+    pub fn abbreviation(self) -> &'static str {
+        ["LF", "LR", "RF", "RR"][self.index()]
+    }
+
+    /// Front or rear geometry.
+    pub fn side(self) -> LegSide {
+        match self {
+            Leg::LeftFront | Leg::RightFront => LegSide::Front,
+            Leg::LeftRear | Leg::RightRear => LegSide::Rear,
+        }
+    }
+}
+
+/// Crank phases of the four legs (the angle added to θ for each leg's crank pin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CrankArrangement {
+    /// Type A of Table 2: LF, LR, RF, RR = 0°, 0°, 180°, 180°.
+    A,
+    /// Type B: 0°, 90°, 180°, 270°.
+    B,
+    /// Type C: 0°, 180°, 90°, 270°.
+    C,
+    /// Any phases (rad) for LF, LR, RF, RR.
+    Custom([f64; 4]),
+}
+
+impl CrankArrangement {
+    /// Phases in rad for LF, LR, RF, RR.
+    pub fn phases(&self) -> [f64; 4] {
+        let d = |a: [f64; 4]| a.map(f64::to_radians);
+        match self {
+            CrankArrangement::A => d([0.0, 0.0, 180.0, 180.0]),
+            CrankArrangement::B => d([0.0, 90.0, 180.0, 270.0]),
+            CrankArrangement::C => d([0.0, 180.0, 90.0, 270.0]),
+            CrankArrangement::Custom(p) => *p,
+        }
+    }
+}
+
+/// Assumed material and mass data (not in the paper; see the design notes §5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassAssumptions {
+    /// Density of the wooden bars and wheels, kg/m³. Default 650.
+    pub wood_density: f64,
+    /// Bar cross-section (width × thickness), m². Default 6 mm × 4 mm.
+    pub bar_section: f64,
+    /// Wheel thickness, m (two wheels on one axle). Default 6 mm.
+    pub wheel_thickness: f64,
+    /// Number of wheels on the axle. Default 2.
+    pub wheels: f64,
+    /// Mass of frame + carriage, kg (fitted; see `calibrate`).
+    pub carriage_mass: f64,
+    /// Centre of gravity of frame + carriage in the frame, m (x fitted; y assumed at the
+    /// crank-axis height, 0).
+    pub carriage_cg: Vec2,
+    /// Radius of gyration of frame + carriage about its centre of gravity, m. Default 60 mm.
+    pub carriage_gyration_radius: f64,
+}
+
+impl Default for MassAssumptions {
+    fn default() -> Self {
+        Self {
+            wood_density: 650.0,
+            bar_section: 6e-3 * 4e-3,
+            wheel_thickness: 6e-3,
+            wheels: 2.0,
+            carriage_mass: super::DEFAULT_CARRIAGE_MASS,
+            carriage_cg: Vec2::new(super::DEFAULT_CARRIAGE_CG_X, 0.0),
+            carriage_gyration_radius: 0.06,
+        }
+    }
+}
+
+impl MassAssumptions {
+    fn validate(&self) -> Result<()> {
+        positive(|| "mass assumptions: wood density".into(), self.wood_density)?;
+        positive(|| "mass assumptions: bar section".into(), self.bar_section)?;
+        non_negative(|| "mass assumptions: wheel thickness".into(), self.wheel_thickness)?;
+        non_negative(|| "mass assumptions: wheels".into(), self.wheels)?;
+        non_negative(|| "mass assumptions: carriage mass".into(), self.carriage_mass)?;
+        finite(|| "mass assumptions: carriage cg x".into(), self.carriage_cg.x)?;
+        finite(|| "mass assumptions: carriage cg y".into(), self.carriage_cg.y)?;
+        non_negative(|| "mass assumptions: gyration radius".into(), self.carriage_gyration_radius)?;
+        Ok(())
+    }
+}
+
+/// Body indices of the machine's linkage.
+pub mod bodies {
+    /// The ground.
+    pub const GROUND: usize = 0;
+    /// Frame and carriage, one body (link 1).
+    pub const FRAME: usize = 1;
+    /// The crank shared by the four legs (link 2).
+    pub const CRANK: usize = 2;
+    /// The wheel (both wheels on one axle).
+    pub const WHEEL: usize = 3;
+    /// First body of leg k's links 3..8: `LEG_BASE + 6k + (link − 3)`.
+    pub const LEG_BASE: usize = 4;
+    /// Number of bodies, the ground included (28).
+    pub const COUNT: usize = 28;
+    /// Body index of link `link` (3..=8) of leg `leg` (0..4).
+    pub const fn leg_link(leg: usize, link: usize) -> usize {
+        LEG_BASE + 6 * leg + (link - 3)
+    }
+}
+
+/// The wooden horse carriage: four identical eight-bar legs on one crank, frame and
+/// carriage as one body, a wheel rolling on the ground.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Machine {
+    /// Leg and wheel dimensions.
+    pub dims: LegDimensions,
+    /// Crank phases.
+    pub arrangement: CrankArrangement,
+    /// Mass data.
+    pub mass: MassAssumptions,
+}
+
+/// Pose of the frame in the ground frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FramePose {
+    /// World position of the crank axis A, m.
+    pub origin: Vec2,
+    /// Pitch angle of the frame, rad (counter-clockwise positive).
+    pub pitch: f64,
+}
+
+impl FramePose {
+    /// World position of a frame point, m.
+    pub fn world(&self, p: Vec2) -> Vec2 {
+        self.origin + rotate(self.pitch, p)
+    }
+}
+
+impl Machine {
+    /// A machine from its parts, validated.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a bad dimension or mass datum, and the leg's
+    /// [`Error::ClosureFailed`] if a leg cannot assemble over a full crank turn.
+    pub fn new(dims: LegDimensions, arrangement: CrankArrangement, mass: MassAssumptions) -> Result<Self> {
+        dims.validate()?;
+        mass.validate()?;
+        for p in arrangement.phases() {
+            finite(|| "crank phase".into(), p)?;
+        }
+        for k in 0..72 {
+            let a = k as f64 * 5f64.to_radians();
+            dims.leg_pose(LegSide::Front, a)?;
+        }
+        Ok(Self {
+            dims,
+            arrangement,
+            mass,
+        })
+    }
+
+    /// Pin angle of leg `leg` at crank angle θ (rad).
+    pub fn pin_angle(&self, leg: Leg, theta: f64) -> f64 {
+        theta + self.arrangement.phases()[leg.index()]
+    }
+
+    /// Leg `leg`'s joints in the frame at crank angle θ.
+    ///
+    /// # Errors
+    /// As [`LegDimensions::leg_pose`].
+    pub fn leg_pose(&self, leg: Leg, theta: f64) -> Result<LegPose> {
+        self.dims.leg_pose(leg.side(), self.pin_angle(leg, theta))
+    }
+
+    /// The frame pose with foot `support` on the ground at x = `foot_x` and the wheel on the
+    /// ground (closed form: the wheel centre at height r11).
+    ///
+    /// # Errors
+    /// [`Error::ClosureFailed`] when the wheel cannot reach the ground.
+    pub fn frame_pose(&self, support: Leg, theta: f64, foot_x: f64) -> Result<FramePose> {
+        let foot = self.leg_pose(support, theta)?.foot;
+        let d = self.dims.wheel_axle() - foot;
+        let s = self.dims.r11 / d.norm();
+        if !(s.abs() <= 1.0) {
+            return Err(Error::ClosureFailed {
+                theta,
+                loop_index: 0,
+                residual: d.norm() - self.dims.r11,
+                iterations: 0,
+            });
+        }
+        // R(ψ)d has height r11: |d| sin(ψ + atan2(dy, dx)) = r11, branch near ψ = 0.
+        let phase = d.y.atan2(d.x);
+        let mut pitch = s.asin() - phase;
+        let alt = PI - s.asin() - phase;
+        let wrap = |a: f64| (a + PI).rem_euclid(2.0 * PI) - PI;
+        if wrap(alt).abs() < wrap(pitch).abs() {
+            pitch = alt;
+        }
+        let pitch = wrap(pitch);
+        let origin = Vec2::new(foot_x, 0.0) - rotate(pitch, foot);
+        Ok(FramePose { origin, pitch })
+    }
+
+    /// World heights of the four feet with `support` on the ground.
+    ///
+    /// # Errors
+    /// As [`Self::frame_pose`].
+    pub fn foot_heights(&self, support: Leg, theta: f64) -> Result<[f64; 4]> {
+        let pose = self.frame_pose(support, theta, 0.0)?;
+        let mut h = [0.0; 4];
+        for leg in Leg::ALL {
+            h[leg.index()] = pose.world(self.leg_pose(leg, theta)?.foot).y;
+        }
+        Ok(h)
+    }
+
+    /// The support foot at θ: the one that lets every other foot stand on or above the
+    /// ground (the largest lowest clearance of the others).
+    ///
+    /// # Errors
+    /// As [`Self::frame_pose`].
+    pub fn support_leg(&self, theta: f64) -> Result<Leg> {
+        let mut best = (Leg::LeftFront, f64::NEG_INFINITY);
+        for s in Leg::ALL {
+            let h = self.foot_heights(s, theta)?;
+            let min_other = Leg::ALL
+                .iter()
+                .filter(|&&l| l != s)
+                .map(|l| h[l.index()])
+                .fold(f64::INFINITY, f64::min);
+            if min_other > best.1 {
+                best = (s, min_other);
+            }
+        }
+        Ok(best.0)
+    }
+
+    /// Mass properties of the 28 bodies under the mass assumptions.
+    pub fn masses(&self) -> Vec<MassProperties> {
+        let d = &self.dims;
+        let m = &self.mass;
+        let lin = m.wood_density * m.bar_section;
+        let bar = |from: Vec2, to: Vec2| {
+            MassProperties::uniform_bar(lin * (to - from).norm(), from, to).unwrap_or_default()
+        };
+        let mut out = vec![MassProperties::massless(); bodies::COUNT];
+        out[bodies::FRAME] = MassProperties {
+            mass: m.carriage_mass,
+            cg: m.carriage_cg,
+            inertia: m.carriage_mass * m.carriage_gyration_radius.powi(2),
+        };
+        let mut pins: Vec<f64> = Vec::new();
+        for p in self.arrangement.phases() {
+            if !pins.iter().any(|q| ((q - p + PI).rem_euclid(2.0 * PI) - PI).abs() < 1e-9) {
+                pins.push(p);
+            }
+        }
+        let crank_bars: Vec<MassProperties> = pins
+            .iter()
+            .map(|&p| bar(Vec2::zeros(), Vec2::new(p.cos(), p.sin()) * d.r2))
+            .collect();
+        out[bodies::CRANK] = MassProperties::combine(&crank_bars);
+        let wheel_mass = m.wheels * m.wood_density * PI * d.r11 * d.r11 * m.wheel_thickness;
+        out[bodies::WHEEL] = MassProperties {
+            mass: wheel_mass,
+            cg: Vec2::zeros(),
+            inertia: 0.5 * wheel_mass * d.r11 * d.r11,
+        };
+        for leg in Leg::ALL {
+            let k = leg.index();
+            let mir = leg.side().mirror();
+            let x = |l: f64| Vec2::new(l, 0.0);
+            let f_local = rotate(-mir * d.alpha, x(d.r7));
+            let foot_local = rotate(-mir * d.beta, x(d.r10));
+            out[bodies::leg_link(k, 3)] = bar(Vec2::zeros(), x(d.r3));
+            out[bodies::leg_link(k, 4)] =
+                MassProperties::combine(&[bar(Vec2::zeros(), x(d.r4)), bar(Vec2::zeros(), f_local)]);
+            out[bodies::leg_link(k, 5)] = bar(Vec2::zeros(), x(d.r5));
+            out[bodies::leg_link(k, 6)] = bar(Vec2::zeros(), x(d.r6));
+            out[bodies::leg_link(k, 7)] = bar(Vec2::zeros(), x(d.r8));
+            out[bodies::leg_link(k, 8)] =
+                MassProperties::combine(&[bar(Vec2::zeros(), x(d.r9)), bar(Vec2::zeros(), foot_local)]);
+        }
+        out
+    }
+
+    /// Local coordinates of leg `leg`'s foot on its link 8, m.
+    pub fn foot_local(&self, leg: Leg) -> Vec2 {
+        rotate(-leg.side().mirror() * self.dims.beta, Vec2::new(self.dims.r10, 0.0))
+    }
+
+    /// The topology of the whole machine: 28 links, 39 revolute pairs and 1 rolling pair.
+    pub fn topology(&self) -> Topology {
+        // Per leg: b (3 bodies), d (3), e (3) multiple joints, c, f, g; plus the crank
+        // bearing a, the wheel axle, the support foot and the rolling wheel.
+        let mut t = Topology::new(bodies::COUNT, 0, 0);
+        for _ in Leg::ALL {
+            t = t
+                .with_multiple_joint(3)
+                .with_multiple_joint(3)
+                .with_multiple_joint(3)
+                .with_pairs(3);
+        }
+        t.with_pairs(1 + 1 + 1).with_pairs(1)
+    }
+
+    /// Builds the machine's linkage with foot `support` pinned to the ground at
+    /// x = `foot_x`, assembled near crank angle `theta` with the given wheel angle (rad,
+    /// absolute). The input is the crank angle relative to the frame.
+    ///
+    /// # Errors
+    /// The builder's and solver's errors.
+    pub fn linkage(&self, support: Leg, theta: f64, foot_x: f64, wheel_angle: f64) -> Result<SupportLinkage> {
+        let d = &self.dims;
+        let pose = self.frame_pose(support, theta, foot_x)?;
+        let psi = pose.pitch;
+        let mut b = PlanarBuilder::new();
+        let frame = b.body("frame+carriage", psi);
+        let crank = b.body("crank", psi + theta);
+        let wheel = b.body("wheel", wheel_angle);
+        let g = BodyId::GROUND;
+        let input = b.revolute(frame, Vec2::zeros(), crank, Vec2::zeros());
+        let axle = d.wheel_axle();
+        b.revolute(frame, axle, wheel, Vec2::zeros());
+        let centre = pose.world(axle);
+        b.rolling(
+            g,
+            Vec2::zeros(),
+            Vec2::new(1.0, 0.0),
+            wheel,
+            Vec2::zeros(),
+            d.r11,
+            centre.x + d.r11 * wheel_angle,
+        );
+        let ang = |v: Vec2| v.y.atan2(v.x) + psi;
+        let x = |l: f64| Vec2::new(l, 0.0);
+        let mut foot_joint = None;
+        for leg in Leg::ALL {
+            let lp = self.leg_pose(leg, theta)?;
+            let mir = leg.side().mirror();
+            let l3 = b.body(&format!("{} link 3", leg.abbreviation()), ang(lp.c - lp.b));
+            let l4 = b.body(&format!("{} link 4", leg.abbreviation()), ang(lp.c - lp.d));
+            let l5 = b.body(&format!("{} link 5", leg.abbreviation()), ang(lp.e - lp.b));
+            let l6 = b.body(&format!("{} link 6", leg.abbreviation()), ang(lp.e - lp.d));
+            let l7 = b.body(&format!("{} link 7", leg.abbreviation()), ang(lp.g - lp.f));
+            let l8 = b.body(&format!("{} link 8", leg.abbreviation()), ang(lp.g - lp.e));
+            let phase = self.arrangement.phases()[leg.index()];
+            let pin = Vec2::new(phase.cos(), phase.sin()) * d.r2;
+            b.multiple_revolute(&[(crank, pin), (l3, Vec2::zeros()), (l5, Vec2::zeros())]);
+            b.revolute(l3, x(d.r3), l4, x(d.r4));
+            b.multiple_revolute(&[(frame, x(mir * d.r1)), (l4, Vec2::zeros()), (l6, Vec2::zeros())]);
+            b.multiple_revolute(&[(l5, x(d.r5)), (l6, x(d.r6)), (l8, Vec2::zeros())]);
+            b.revolute(l4, rotate(-mir * d.alpha, x(d.r7)), l7, Vec2::zeros());
+            b.revolute(l7, x(d.r8), l8, x(d.r9));
+            if leg == support {
+                foot_joint = Some(b.revolute(g, Vec2::new(foot_x, 0.0), l8, self.foot_local(leg)));
+            }
+        }
+        b.input(input, theta);
+        let linkage = b.build()?;
+        Ok(SupportLinkage {
+            linkage,
+            support,
+            foot_x,
+            foot_joint: foot_joint.unwrap_or(JointId(usize::MAX)),
+        })
+    }
+}
+
+/// The machine's linkage for one support foot.
+#[derive(Debug, Clone)]
+pub struct SupportLinkage {
+    /// The single-DOF linkage (28 bodies).
+    pub linkage: PlanarLinkage,
+    /// The foot pinned to the ground.
+    pub support: Leg,
+    /// Where it is pinned, m.
+    pub foot_x: f64,
+    /// The foot's ground joint.
+    pub foot_joint: JointId,
+}
