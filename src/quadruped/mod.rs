@@ -7,9 +7,11 @@
 //! generalised coordinate θ is the crank angle relative to the frame; forward walking
 //! turns the crank clockwise (θ decreasing).
 
+mod gait;
 mod geometry;
 mod machine;
 
+pub use gait::{kinematic_gait, Gait, GaitSample, GaitSwitch};
 pub use geometry::{LegDimensions, LegPose, LegSide};
 pub use machine::{bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage};
 

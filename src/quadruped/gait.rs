@@ -1,0 +1,174 @@
+//! The kinematic gait: walking by geometry alone (no dynamics), for the paper's
+//! kinematic figures and for design sweeps.
+
+use crate::math::Vec2;
+use crate::quadruped::{Leg, Machine};
+use crate::Result;
+use std::f64::consts::PI;
+
+/// A support change found by geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitSwitch {
+    /// Crank angle relative to the frame at touch-down, rad.
+    pub theta: f64,
+    /// Crank turn since the start, −θ + θ₀, rad.
+    pub turn: f64,
+    /// The foot that was supporting.
+    pub from: Leg,
+    /// The foot that touches down.
+    pub to: Leg,
+    /// Where the new foot touches down, m.
+    pub foot_x: f64,
+}
+
+/// One sample of the kinematic gait.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitSample {
+    /// Crank angle relative to the frame, rad.
+    pub theta: f64,
+    /// The support foot.
+    pub support: Leg,
+    /// World position of the crank axis A, m.
+    pub crank_axis: Vec2,
+    /// Frame pitch, rad.
+    pub pitch: f64,
+    /// World positions of the four feet (LF, LR, RF, RR), m.
+    pub feet: [Vec2; 4],
+}
+
+/// The kinematic gait over some crank turns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gait {
+    /// Samples, θ decreasing.
+    pub samples: Vec<GaitSample>,
+    /// Support changes.
+    pub switches: Vec<GaitSwitch>,
+}
+
+/// Walks `turns` crank turns forward (θ decreasing from `theta0`) in steps of `step` rad,
+/// switching support whenever a swinging foot reaches the ground (located by bisection
+/// to 1e-12 rad).
+///
+/// # Errors
+/// The geometry's errors where a leg cannot assemble.
+pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> Result<Gait> {
+    let mut support = machine.support_leg(theta0)?;
+    let pose0 = machine.frame_pose(support, theta0, 0.0)?;
+    let start_foot = pose0.world(machine.leg_pose(support, theta0)?.foot).x;
+    let mut foot_x = start_foot;
+    let n = (turns * 2.0 * PI / step).ceil() as usize;
+    let mut samples = Vec::with_capacity(n + 1);
+    let mut switches = Vec::new();
+    let sample = |support: Leg, foot_x: f64, th: f64| -> Result<GaitSample> {
+        let pose = machine.frame_pose(support, th, foot_x)?;
+        let mut feet = [Vec2::zeros(); 4];
+        for leg in Leg::ALL {
+            feet[leg.index()] = pose.world(machine.leg_pose(leg, th)?.foot);
+        }
+        Ok(GaitSample {
+            theta: th,
+            support,
+            crank_axis: pose.origin,
+            pitch: pose.pitch,
+            feet,
+        })
+    };
+    let mut prev = sample(support, foot_x, theta0)?;
+    samples.push(prev);
+    let mut th = theta0;
+    let end = theta0 - turns * 2.0 * PI;
+    while th > end {
+        let next_th = (th - step).max(end);
+        let cur = sample(support, foot_x, next_th)?;
+        // The first swinging foot to cross the ground, by bisection.
+        let mut hit: Option<(f64, Leg)> = None;
+        for leg in Leg::ALL {
+            if leg == support {
+                continue;
+            }
+            let (h0, h1) = (prev.feet[leg.index()].y, cur.feet[leg.index()].y);
+            if h0 > 0.0 && h1 <= 0.0 {
+                let (mut a, mut b) = (th, next_th);
+                while (a - b).abs() > 1e-12 {
+                    let m = 0.5 * (a + b);
+                    if sample(support, foot_x, m)?.feet[leg.index()].y > 0.0 {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                if hit.is_none_or(|(t, _)| b > t) {
+                    hit = Some((b, leg));
+                }
+            }
+        }
+        if let Some((t, leg)) = hit {
+            let at = sample(support, foot_x, t)?;
+            let x = at.feet[leg.index()].x;
+            switches.push(GaitSwitch {
+                theta: t,
+                turn: theta0 - t,
+                from: support,
+                to: leg,
+                foot_x: x,
+            });
+            support = leg;
+            foot_x = x;
+            prev = sample(support, foot_x, t)?;
+            samples.push(prev);
+            th = t;
+            continue;
+        }
+        samples.push(cur);
+        prev = cur;
+        th = next_th;
+    }
+    Ok(Gait { samples, switches })
+}
+
+impl Gait {
+    /// Forward advance of the crank axis per crank turn over the last full turn, m.
+    pub fn advance_per_turn(&self) -> f64 {
+        let last = self.samples.last().map_or(0.0, |s| s.theta);
+        let target = last + 2.0 * PI;
+        let x_at = |th: f64| {
+            self.samples
+                .iter()
+                .min_by(|a, b| (a.theta - th).abs().total_cmp(&(b.theta - th).abs()))
+                .map_or(0.0, |s| s.crank_axis.x)
+        };
+        x_at(last) - x_at(target)
+    }
+
+    /// Largest foot height above the ground, m (the stride height).
+    pub fn stride_height(&self) -> f64 {
+        self.samples
+            .iter()
+            .flat_map(|s| s.feet.iter().map(|f| f.y))
+            .fold(0.0, f64::max)
+    }
+
+    /// (min, max) of a quantity over the samples.
+    pub fn range(&self, f: impl Fn(&GaitSample) -> f64) -> (f64, f64) {
+        self.samples
+            .iter()
+            .map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+    }
+
+    /// The support legs in the order they take over, one cycle, starting with the first
+    /// support after the start.
+    pub fn support_sequence(&self) -> Vec<Leg> {
+        let mut seq: Vec<Leg> = Vec::new();
+        if let Some(first) = self.samples.first() {
+            seq.push(first.support);
+        }
+        for s in &self.switches {
+            if seq.contains(&s.to) {
+                break;
+            }
+            seq.push(s.to);
+        }
+        seq
+    }
+}
