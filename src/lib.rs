@@ -3,5 +3,6 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod integrate;
 
 pub use error::{Error, Result};

@@ -1,0 +1,433 @@
+//! The adaptive Dormand–Prince 5(4) method with dense output (Hairer's DOPRI5).
+
+use super::events::{dispatch, EventScratch};
+use super::{
+    check_span, derivative, is_finite_state, Dense, EventAction, OdeSystem, Outcome, Report, State,
+    Stats, StepView, Termination,
+};
+use crate::{Error, Result};
+
+// Dormand & Prince (1980) coefficients as in Hairer, Nørsett & Wanner, "Solving Ordinary
+// Differential Equations I", 2nd ed., Table II.5.2, and their code dopri5.f.
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+// Error estimate: 5th-order weights minus 4th-order weights.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+// Dense output (Shampine 1986, as in Hairer's dopri5.f).
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Safety factor of the step-size controller.
+const SAFETY: f64 = 0.9;
+/// Smallest ratio h_new / h.
+const FAC_MIN: f64 = 0.2;
+/// Largest ratio h_new / h.
+const FAC_MAX: f64 = 10.0;
+/// Exponent of the previous error in the PI controller (Hairer's β for DOPRI5).
+const BETA: f64 = 0.04;
+
+/// Options of [`Dopri5`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dopri5Options {
+    /// Relative tolerance, dimensionless, ≥ 0. Default 1e-9.
+    pub rtol: f64,
+    /// Absolute tolerance per component `[θ, θ̇]` (rad and rad/s, or m and m/s), each > 0.
+    /// Default `[1e-12, 1e-12]`.
+    pub atol: State,
+    /// First step size, s; `None` (the default) chooses it automatically (Hairer's
+    /// `hinit`).
+    pub initial_step: Option<f64>,
+    /// Largest step size, s. Default ∞. Also bounds how far apart two crossings of one
+    /// event function may be without being missed.
+    pub max_step: f64,
+    /// Smallest step size relative to the time reached, dimensionless: the integration
+    /// fails with [`Error::StepSizeUnderflow`] when the controller asks for
+    /// h < `min_step_relative` · max(|t|, 1 s). Default 1e-14.
+    pub min_step_relative: f64,
+    /// Most steps (accepted and rejected) one integration may take. Default 1 000 000.
+    pub max_steps: usize,
+    /// Width in t to which an event is located, s. Default 1e-12 s.
+    pub event_tolerance: f64,
+}
+
+impl Default for Dopri5Options {
+    fn default() -> Self {
+        Dopri5Options {
+            rtol: 1e-9,
+            atol: [1e-12; 2],
+            initial_step: None,
+            max_step: f64::INFINITY,
+            min_step_relative: 1e-14,
+            max_steps: 1_000_000,
+            event_tolerance: 1e-12,
+        }
+    }
+}
+
+/// Adaptive explicit Runge–Kutta pair of orders 5 and 4 (Dormand–Prince), local
+/// extrapolation, FSAL, PI step control, Hairer's 4th-order dense output, and event
+/// location on that dense output.
+///
+/// Error norm: err = √(½ Σᵢ (eᵢ / skᵢ)²) with skᵢ = atolᵢ + rtol · max(|yᵢ|, |yᵢ_new|); a
+/// step is accepted when err ≤ 1. New step h · clamp(0.9⁻¹ err^−(0.2 − 0.75β) errₒₗ𝒹^β)
+/// limited to [0.2, 10] h (β = 0.04), never growing right after a rejection.
+#[derive(Debug, Clone)]
+pub struct Dopri5 {
+    options: Dopri5Options,
+    events: EventScratch,
+}
+
+/// Outcome of one attempted step.
+struct Attempt {
+    y1: State,
+    k7: State,
+    err: f64,
+    dense: [State; 5],
+}
+
+impl Dopri5 {
+    /// A DOPRI5 integrator with these options.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `rtol` is negative or not finite, an `atol` component
+    /// is not finite and > 0, `initial_step` is given but not finite and > 0, `max_step` is
+    /// not > 0 (∞ allowed), `min_step_relative` is negative or not finite, or
+    /// `event_tolerance` is not finite and > 0.
+    pub fn new(options: Dopri5Options) -> Result<Dopri5> {
+        use crate::error::{non_negative, positive};
+        non_negative(|| "DOPRI5 rtol".into(), options.rtol)?;
+        positive(|| "DOPRI5 atol[θ]".into(), options.atol[0])?;
+        positive(|| "DOPRI5 atol[θ̇]".into(), options.atol[1])?;
+        if let Some(h) = options.initial_step {
+            positive(|| "DOPRI5 initial step (s)".into(), h)?;
+        }
+        if options.max_step.is_nan() || options.max_step <= 0.0 {
+            return Err(Error::InvalidParameter {
+                item: "DOPRI5 max step (s)".into(),
+                value: options.max_step,
+                reason: "must be > 0 (∞ allowed)",
+            });
+        }
+        non_negative(
+            || "DOPRI5 relative min step".into(),
+            options.min_step_relative,
+        )?;
+        positive(|| "event tolerance (s)".into(), options.event_tolerance)?;
+        Ok(Dopri5 {
+            options,
+            events: EventScratch::default(),
+        })
+    }
+
+    /// The options this integrator was built with.
+    pub fn options(&self) -> &Dopri5Options {
+        &self.options
+    }
+
+    /// Integrates `sys` from `(t0, y0)` to `t_end` (s) with adaptive steps, reporting every
+    /// accepted (possibly event-truncated) step and every event to `observer`.
+    ///
+    /// # Errors
+    /// - [`Error::InvalidParameter`] if a time or the initial state is not finite, or
+    ///   `t_end < t0`;
+    /// - [`Error::StepSizeUnderflow`] when the controller asks for a step below
+    ///   `min_step_relative` · max(|t|, 1 s) (a singularity or a finite-time blow-up);
+    /// - [`Error::TooManySteps`] when `max_steps` steps did not reach `t_end`;
+    /// - [`Error::NonFinite`] if a derivative, an event function or a reset state is NaN
+    ///   or infinite (a non-finite *stage state* only rejects the step);
+    /// - any error of the system, unchanged.
+    ///
+    /// # Example
+    /// Exponential decay y′ = −2y against the exact solution:
+    /// ```
+    /// use linkdyn::integrate::{Dopri5, Dopri5Options, OdeSystem, State};
+    ///
+    /// struct Decay;
+    /// impl OdeSystem for Decay {
+    ///     fn derivative(&mut self, _t: f64, y: State) -> linkdyn::Result<State> {
+    ///         Ok([-2.0 * y[0], -2.0 * y[1]])
+    ///     }
+    /// }
+    /// let options = Dopri5Options { rtol: 1e-10, ..Default::default() };
+    /// let out = Dopri5::new(options)?.integrate(&mut Decay, 0.0, [1.0, 2.0], 3.0, |_| {})?;
+    /// assert_eq!(out.t, 3.0);
+    /// assert!((out.y[0] / (-6.0_f64).exp() - 1.0).abs() < 1e-8);
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn integrate<S, F>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y0: State,
+        t_end: f64,
+        mut observer: F,
+    ) -> Result<Outcome>
+    where
+        S: OdeSystem + ?Sized,
+        F: FnMut(Report<'_>),
+    {
+        check_span(t0, y0, t_end)?;
+        let o = self.options;
+        let mut stats = Stats::default();
+        let (mut t, mut y) = (t0, y0);
+        self.events.start(sys, t, y, None, &mut stats)?;
+        let mut k1 = derivative(sys, t, y, &mut stats)?;
+        if t_end == t0 {
+            return Ok(Outcome {
+                t,
+                y,
+                termination: Termination::EndTime,
+                stats,
+            });
+        }
+        let mut h = match o.initial_step {
+            Some(h) => h,
+            None => self.initial_step(sys, t, y, k1, t_end, &mut stats)?,
+        };
+        let mut err_old: f64 = 1e-4;
+        let mut rejected_last = false;
+        while t < t_end {
+            let steps = stats.accepted + stats.rejected;
+            if steps >= o.max_steps {
+                return Err(Error::TooManySteps {
+                    t,
+                    steps,
+                    theta: y[0],
+                    omega: y[1],
+                });
+            }
+            h = h.min(o.max_step);
+            if h < o.min_step_relative * t.abs().max(1.0) || t + h == t {
+                return Err(Error::StepSizeUnderflow {
+                    t,
+                    step: h,
+                    theta: y[0],
+                    omega: y[1],
+                });
+            }
+            let last = t + 1.01 * h >= t_end;
+            if last {
+                h = t_end - t;
+            }
+            let t1 = if last { t_end } else { t + h };
+            let attempt = self.attempt(sys, t, y, k1, h, &mut stats)?;
+            let Some(Attempt { y1, k7, err, dense }) = attempt else {
+                // A stage state overflowed: shrink as hard as the controller allows.
+                stats.rejected += 1;
+                rejected_last = true;
+                h *= FAC_MIN;
+                continue;
+            };
+            let fac_err = err.powf(0.2 - BETA * 0.75);
+            if err <= 1.0 {
+                let fac =
+                    (fac_err / err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+                let mut h_new = h / fac;
+                if rejected_last {
+                    h_new = h_new.min(h);
+                }
+                err_old = err.max(1e-4);
+                rejected_last = false;
+                let view = StepView {
+                    t0: t,
+                    t1,
+                    y0: y,
+                    y1,
+                    h,
+                    dense: Dense::Dopri(dense),
+                };
+                match self
+                    .events
+                    .check(sys, &view, o.event_tolerance, &mut stats)?
+                {
+                    None => {
+                        stats.accepted += 1;
+                        observer(Report::Step(&view));
+                        (t, y, k1) = (t1, y1, k7);
+                    }
+                    Some(located) => {
+                        let record = dispatch(sys, located, &view, &mut observer, &mut stats)?;
+                        if record.action == EventAction::Stop {
+                            return Ok(Outcome {
+                                t: record.t,
+                                y: record.after,
+                                termination: Termination::Event {
+                                    index: record.index,
+                                },
+                                stats,
+                            });
+                        }
+                        (t, y) = (record.t, record.after);
+                        k1 = derivative(sys, t, y, &mut stats)?;
+                        self.events
+                            .start(sys, t, y, Some(record.index), &mut stats)?;
+                    }
+                }
+                h = h_new;
+            } else {
+                stats.rejected += 1;
+                rejected_last = true;
+                // err > 1 here, so the factor is at least 1/SAFETY > 1: h always shrinks.
+                h /= (fac_err / SAFETY).min(1.0 / FAC_MIN);
+            }
+        }
+        Ok(Outcome {
+            t,
+            y,
+            termination: Termination::EndTime,
+            stats,
+        })
+    }
+
+    /// One DOPRI5 step of size h from (t, y) with first stage k1. `None` if a stage state
+    /// is not finite; the error norm is +∞ when it cannot be formed.
+    fn attempt<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t: f64,
+        y: State,
+        k1: State,
+        h: f64,
+        stats: &mut Stats,
+    ) -> Result<Option<Attempt>> {
+        let comb = |w: &[(f64, &State)]| -> State {
+            std::array::from_fn(|i| y[i] + h * w.iter().map(|(a, k)| a * k[i]).sum::<f64>())
+        };
+        let mut stage = |tc: f64, yc: State, stats: &mut Stats| -> Result<Option<State>> {
+            if is_finite_state(&yc) {
+                derivative(sys, tc, yc, stats).map(Some)
+            } else {
+                Ok(None)
+            }
+        };
+        macro_rules! try_stage {
+            ($tc:expr, $yc:expr) => {
+                match stage($tc, $yc, stats)? {
+                    Some(k) => k,
+                    None => return Ok(None),
+                }
+            };
+        }
+        let k2 = try_stage!(t + C2 * h, comb(&[(A21, &k1)]));
+        let k3 = try_stage!(t + C3 * h, comb(&[(A31, &k1), (A32, &k2)]));
+        let k4 = try_stage!(t + C4 * h, comb(&[(A41, &k1), (A42, &k2), (A43, &k3)]));
+        let k5 = try_stage!(
+            t + C5 * h,
+            comb(&[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)])
+        );
+        let k6 = try_stage!(
+            t + h,
+            comb(&[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)])
+        );
+        let y1 = comb(&[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
+        let k7 = try_stage!(t + h, y1);
+        let mut sum = 0.0;
+        for i in 0..2 {
+            let e =
+                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+            let sk = self.options.atol[i] + self.options.rtol * y[i].abs().max(y1[i].abs());
+            sum += (e / sk).powi(2);
+        }
+        let err = (0.5 * sum).sqrt();
+        let err = if err.is_finite() { err } else { f64::INFINITY };
+        let dense = std::array::from_fn(|c| {
+            std::array::from_fn(|i| {
+                let dy = y1[i] - y[i];
+                let bspl = h * k1[i] - dy;
+                match c {
+                    0 => y[i],
+                    1 => dy,
+                    2 => bspl,
+                    3 => dy - h * k7[i] - bspl,
+                    _ => {
+                        h * (D1 * k1[i]
+                            + D3 * k3[i]
+                            + D4 * k4[i]
+                            + D5 * k5[i]
+                            + D6 * k6[i]
+                            + D7 * k7[i])
+                    }
+                }
+            })
+        });
+        Ok(Some(Attempt { y1, k7, err, dense }))
+    }
+
+    /// Hairer's starting step: h₀ from ‖y‖/‖f‖, one explicit Euler step to estimate the
+    /// second derivative, then h = min(100 h₀, (0.01 / max(‖f′‖, ‖f‖))^(1/5), h_max, span).
+    fn initial_step<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t: f64,
+        y: State,
+        f0: State,
+        t_end: f64,
+        stats: &mut Stats,
+    ) -> Result<f64> {
+        let o = &self.options;
+        let sk: State = std::array::from_fn(|i| o.atol[i] + o.rtol * y[i].abs());
+        let norm2 = |v: &State| (0..2).map(|i| (v[i] / sk[i]).powi(2)).sum::<f64>();
+        let (dnf, dny) = (norm2(&f0), norm2(&y));
+        let span = t_end - t;
+        let mut h0 = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h0 = h0.min(o.max_step).min(span);
+        let y1: State = std::array::from_fn(|i| y[i] + h0 * f0[i]);
+        // A probe that leaves the finite numbers says nothing: fall back to the small guess.
+        let f1 = if is_finite_state(&y1) {
+            stats.derivative_evaluations += 1;
+            sys.derivative(t + h0, y1)?
+        } else {
+            f0
+        };
+        let diff: State = std::array::from_fn(|i| f1[i] - f0[i]);
+        let der2 = norm2(&diff).sqrt() / h0;
+        let der12 = if der2.is_finite() {
+            der2.max(dnf.sqrt())
+        } else {
+            f64::INFINITY
+        };
+        let h1 = if der12 <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / der12).powf(0.2)
+        };
+        let h = (100.0 * h0).min(h1).min(o.max_step).min(span);
+        let floor = o.min_step_relative * t.abs().max(1.0);
+        Ok(if h.is_finite() && h > floor { h } else { h0 })
+    }
+}
