@@ -431,3 +431,68 @@ impl Dopri5 {
         Ok(if h.is_finite() && h > floor { h } else { h0 })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tableau_rows_sum_to_nodes_and_weights_are_consistent() {
+        let rows: [(f64, &[f64]); 6] = [
+            (C2, &[A21]),
+            (C3, &[A31, A32]),
+            (C4, &[A41, A42, A43]),
+            (C5, &[A51, A52, A53, A54]),
+            (1.0, &[A61, A62, A63, A64, A65]),
+            (1.0, &[A71, 0.0, A73, A74, A75, A76]),
+        ];
+        for (c, a) in rows {
+            assert!((a.iter().sum::<f64>() - c).abs() < 1e-14, "row for c = {c}");
+        }
+        // The error weights are b − b̂, so they sum to 0; the dense weights d likewise.
+        let e = E1 + E3 + E4 + E5 + E6 + E7;
+        assert!(e.abs() < 1e-15, "{e}");
+        let d = D1 + D3 + D4 + D5 + D6 + D7;
+        assert!(d.abs() < 1e-12, "{d}");
+        // Fifth-order condition Σ bᵢ cᵢ⁴ = 1/5.
+        let b_c4 = A73 * C3.powi(4) + A74 * C4.powi(4) + A75 * C5.powi(4) + A76;
+        assert!((b_c4 - 0.2).abs() < 1e-14, "{b_c4}");
+    }
+
+    /// y′ = 5t⁴ and y′ = 4t³: DOPRI5 (order 5) integrates the quintic exactly in one
+    /// step, and its 4th-order dense output reproduces the quartic exactly.
+    struct Polynomial;
+    impl OdeSystem for Polynomial {
+        fn derivative(&mut self, t: f64, _y: State) -> Result<State> {
+            Ok([5.0 * t.powi(4), 4.0 * t.powi(3)])
+        }
+    }
+
+    #[test]
+    fn one_step_is_exact_for_polynomials_of_its_orders() {
+        let d = Dopri5::new(Dopri5Options::default()).unwrap();
+        let mut stats = Stats::default();
+        let k1 = [0.0, 0.0];
+        let a = d
+            .attempt(&mut Polynomial, 0.0, [0.0, 0.0], k1, 1.0, &mut stats)
+            .unwrap()
+            .unwrap();
+        assert!((a.y1[0] - 1.0).abs() < 1e-14, "{}", a.y1[0]);
+        assert!((a.y1[1] - 1.0).abs() < 1e-14, "{}", a.y1[1]);
+        let view = StepView {
+            t0: 0.0,
+            t1: 1.0,
+            y0: [0.0, 0.0],
+            y1: a.y1,
+            h: 1.0,
+            dense: Dense::Dopri(a.dense),
+        };
+        for t in [0.25, 0.5, 0.75] {
+            let y = view.interpolate(t);
+            assert!((y[1] - t.powi(4)).abs() < 1e-14, "t = {t}: {y:?}");
+            // the quintic is not reproduced: the extension is of order 4, not 5
+            assert!((y[0] - t.powi(5)).abs() > 1e-6, "t = {t}: {y:?}");
+        }
+        assert_eq!(stats.derivative_evaluations, 6);
+    }
+}

@@ -257,3 +257,83 @@ where
     observer(Report::Event(&record));
     Ok(record)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Dense, Direction};
+    use super::*;
+
+    /// Event g = θ − level on a step whose dense output is the cubic θ(t) = t³ on [0, 1].
+    struct Level(f64);
+    impl OdeSystem for Level {
+        fn derivative(&mut self, _t: f64, _y: State) -> Result<State> {
+            Ok([0.0, 0.0])
+        }
+        fn event_count(&self) -> usize {
+            1
+        }
+        fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
+            out[0] = y[0] - self.0;
+            Ok(())
+        }
+    }
+
+    fn cubic_step() -> StepView {
+        StepView {
+            t0: 0.0,
+            t1: 1.0,
+            y0: [0.0, 0.0],
+            y1: [1.0, 3.0],
+            h: 1.0,
+            dense: Dense::Hermite {
+                y0: [0.0, 0.0],
+                y1: [1.0, 3.0],
+                f0: [0.0, 0.0],
+                f1: [3.0, 6.0],
+            },
+        }
+    }
+
+    #[test]
+    fn hermite_interpolant_reproduces_a_cubic() {
+        let s = cubic_step();
+        for t in [0.1, 0.5, 0.9] {
+            assert!((s.interpolate(t)[0] - t * t * t).abs() < 1e-15);
+        }
+        assert_eq!(s.interpolate(-1.0), s.y0());
+        assert_eq!(s.interpolate(2.0), s.y1());
+    }
+
+    #[test]
+    fn illinois_locates_a_flat_root_to_the_tolerance_from_the_crossed_side() {
+        // θ = t³ is flat at 0; levels near 0 make regula falsi stall without Illinois.
+        for level in [1e-9, 1e-3, 0.5, 0.999] {
+            let mut sys = Level(level);
+            let mut scratch = EventScratch::default();
+            let mut stats = Stats::default();
+            scratch
+                .start(&mut sys, 0.0, [0.0, 0.0], None, &mut stats)
+                .unwrap();
+            let step = cubic_step();
+            let found = scratch.check(&mut sys, &step, 1e-12, &mut stats).unwrap();
+            let l = found.expect("a crossing");
+            let root = level.cbrt();
+            assert!(
+                l.t >= root - 1e-15 && l.t - root <= 1e-12,
+                "{level}: {} vs {root}",
+                l.t
+            );
+            assert!(stats.event_evaluations < 120, "{stats:?}");
+        }
+    }
+
+    #[test]
+    fn crossing_rule_ignores_a_start_at_zero() {
+        use Direction::*;
+        assert!(Rising.crosses(-1.0, 0.0) && !Rising.crosses(0.0, 1.0));
+        assert!(Falling.crosses(1.0, 0.0) && !Falling.crosses(0.0, -1.0));
+        assert!(!Rising.crosses(1.0, -1.0) && !Falling.crosses(-1.0, 1.0));
+        assert!(Either.crosses(1.0, -1.0) && Either.crosses(-1.0, 1.0));
+        assert!(!Either.crosses(0.0, 1.0) && !Either.crosses(0.0, -1.0));
+    }
+}

@@ -1,0 +1,91 @@
+//! Once created and used, the integrators allocate nothing per run or per step.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use linkdyn::integrate::{
+    Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, Rk4, Rk4Options, State,
+};
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Counts allocations made by the current thread (tests run on several threads).
+struct Counting;
+
+// SAFETY: forwards to the system allocator unchanged.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+/// A bouncing ball with a second, never-firing event.
+struct Ball;
+impl OdeSystem for Ball {
+    fn derivative(&mut self, _t: f64, y: State) -> linkdyn::Result<State> {
+        Ok([y[1], -9.81])
+    }
+    fn event_count(&self) -> usize {
+        2
+    }
+    fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> linkdyn::Result<()> {
+        out[0] = y[0];
+        out[1] = y[0] - 10.0;
+        Ok(())
+    }
+    fn event_direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+    fn on_event(&mut self, _i: usize, _t: f64, y: State) -> linkdyn::Result<EventAction> {
+        Ok(EventAction::Reset([0.0, -0.9 * y[1]]))
+    }
+}
+
+#[test]
+fn integrators_allocate_nothing_after_their_first_run() {
+    let mut dopri = Dopri5::new(Dopri5Options::default()).unwrap();
+    let mut rk4 = Rk4::new(Rk4Options {
+        step: 1e-3,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut events = [0usize; 2];
+    for (pass, count) in events.iter_mut().enumerate() {
+        let before = allocations();
+        let mut observer = |r: Report<'_>| {
+            if let Report::Event(_) = r {
+                *count += 1;
+            }
+        };
+        dopri
+            .integrate(&mut Ball, 0.0, [1.0, 0.0], 3.0, &mut observer)
+            .unwrap();
+        rk4.integrate(&mut Ball, 0.0, [1.0, 0.0], 3.0, &mut observer)
+            .unwrap();
+        let during = allocations() - before;
+        if pass == 0 {
+            assert!(during > 0, "the counter sees the event buffers being sized");
+        } else {
+            assert_eq!(during, 0, "allocations in the second run");
+        }
+    }
+    assert_eq!(events[0], events[1]);
+    assert!(events[1] >= 8, "{events:?}");
+}
