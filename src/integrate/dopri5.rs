@@ -99,9 +99,14 @@ impl Default for Dopri5Options {
 /// extrapolation, FSAL, PI step control, Hairer's 4th-order dense output, and event
 /// location on that dense output.
 ///
-/// Error norm: err = √(½ Σᵢ (eᵢ / skᵢ)²) with skᵢ = atolᵢ + rtol · max(|yᵢ|, |yᵢ_new|); a
-/// step is accepted when err ≤ 1. New step h · clamp(0.9⁻¹ err^−(0.2 − 0.75β) errₒₗ𝒹^β)
-/// limited to [0.2, 10] h (β = 0.04), never growing right after a rejection.
+/// Error norm: err = √(½ Σᵢ (eᵢ / skᵢ)²) with skᵢ = atolᵢ + rtol · max(|yᵢ|, |yᵢ,new|),
+/// eᵢ the difference of the 5th- and 4th-order solutions; a step is accepted when
+/// err ≤ 1. The next step is h_new = h · 0.9 · err^−(0.2 − 0.75β) · err_prev^β (a PI
+/// controller, β = 0.04, err_prev the last accepted error, at least 1e-4), limited to
+/// [0.2, 10] · h and never above h right after a rejection; a rejected step shrinks by
+/// 0.9 · err^−(0.2 − 0.75β), at most by 5.
+///
+/// The initial step, when not given, is Hairer's `hinit` (one extra derivative call).
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
     options: Dopri5Options,

@@ -62,6 +62,11 @@ use crate::{Error, Result};
 pub type State = [f64; 2];
 
 /// Which sign changes of an event function gᵢ(t, y) count as events.
+///
+/// The sign at a step start is compared with the sign at the step end. A function that
+/// is exactly 0 at a step start (just after a [`EventAction::Reset`] onto its zero, or at
+/// t0) takes its starting sign one event tolerance into the step instead, so it fires
+/// only on a real crossing and not on the zero it starts from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Direction {
     /// g goes from < 0 at the previous step end to ≥ 0.
@@ -100,6 +105,12 @@ pub enum EventAction {
     /// Truncate the step at the event time and restart from this mapped state (an impact
     /// map, for example). The derivative is re-evaluated there; DOPRI5's FSAL stage is
     /// discarded.
+    ///
+    /// The event that fired takes its starting sign for the next step at
+    /// t_event + max(tolerance, 10⁻⁶ h), h the length of that step, so a state left a
+    /// round-off on either side of gᵢ = 0 does not fire again at once (a genuine second
+    /// crossing within that interval is not seen). Mapping the state exactly onto gᵢ = 0
+    /// is still the clean way.
     Reset(State),
 }
 
