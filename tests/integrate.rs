@@ -90,7 +90,9 @@ fn dopri5_oscillator_ten_periods_matches_analytic_and_conserves_energy() {
             if let Report::Step(s) = r {
                 drift = drift.max((energy(s.y1()) - e0).abs() / e0);
                 let ex = Oscillator::plain(omega).exact(s.t1(), y0);
-                worst = worst.max((s.y1()[0] - ex[0]).abs().max(s.y1()[1] - ex[1]).abs());
+                worst = worst
+                    .max((s.y1()[0] - ex[0]).abs())
+                    .max((s.y1()[1] - ex[1]).abs());
             }
         })
         .unwrap();
@@ -695,6 +697,23 @@ fn finite_time_blow_up_is_underflow_or_too_many_steps_never_a_hang() {
         | Err(Error::TooManySteps { t, theta, .. }) => {
             assert!(t < 1.0 && t > 0.999, "t = {t}");
             assert!(theta.is_finite() && theta > 1e3);
+        }
+        other => panic!("{other:?}"),
+    }
+    // A looser tolerance and a small step budget end with an error too, quickly.
+    let options = Dopri5Options {
+        rtol: 1e-6,
+        atol: [1e-6; 2],
+        max_steps: 200,
+        ..Default::default()
+    };
+    let r = Dopri5::new(options)
+        .unwrap()
+        .integrate(&mut BlowUp, 0.0, [1.0, 0.0], 2.0, |_| {});
+    match r {
+        // (it may step past the pole before failing: explicit methods can at this rtol)
+        Err(Error::StepSizeUnderflow { theta, .. }) | Err(Error::TooManySteps { theta, .. }) => {
+            assert!(theta.is_finite())
         }
         other => panic!("{other:?}"),
     }
