@@ -3,6 +3,7 @@
 #![forbid(unsafe_code)]
 
 pub mod error;
+pub mod integrate;
 
 pub use error::{Error, Result};
 pub mod eom;
