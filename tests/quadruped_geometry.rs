@@ -28,7 +28,12 @@ fn reference_pose_table_of_design_notes() {
 
 #[test]
 fn whole_machine_matches_closed_form_and_has_mobility_one() {
-    let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default()).unwrap();
+    let m = Machine::new(
+        LegDimensions::design_n(),
+        CrankArrangement::A,
+        MassAssumptions::default(),
+    )
+    .unwrap();
     assert_eq!(m.topology().mobility(), 1);
     assert_eq!(m.topology().links, 28);
     assert_eq!(m.topology().lower_pairs, 40);
@@ -46,7 +51,10 @@ fn whole_machine_matches_closed_form_and_has_mobility_one() {
         assert!((cfg.body(bodies::FRAME).origin - pose.origin).norm() < 1e-12);
         for leg in Leg::ALL {
             let lp = m.leg_pose(leg, th).unwrap();
-            let foot = cfg.body(bodies::leg_link(leg.index(), 8)).point(m.foot_local(leg)).position;
+            let foot = cfg
+                .body(bodies::leg_link(leg.index(), 8))
+                .point(m.foot_local(leg))
+                .position;
             assert!((foot - pose.world(lp.foot)).norm() < 1e-12);
         }
         assert!(sl.linkage.residual(&cfg) < 1e-12);

@@ -153,7 +153,9 @@ impl Gait {
         self.samples
             .iter()
             .map(f)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
     }
 
     /// The support legs in the order they take over, one cycle, starting with the first

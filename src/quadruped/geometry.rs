@@ -144,7 +144,11 @@ fn circles(p: Vec2, rp: f64, q: Vec2, rq: f64, left: bool, crank_angle: f64) -> 
         return Err(Error::ClosureFailed {
             theta: crank_angle,
             loop_index: 0,
-            residual: if h2.is_finite() { (-h2).max(0.0).sqrt() } else { f64::INFINITY },
+            residual: if h2.is_finite() {
+                (-h2).max(0.0).sqrt()
+            } else {
+                f64::INFINITY
+            },
             iterations: 0,
         });
     }
@@ -163,7 +167,11 @@ impl LegDimensions {
     pub fn leg_pose(&self, side: LegSide, pin_angle: f64) -> Result<LegPose> {
         let m = side.mirror();
         // Solve the front leg at the mirrored pin angle, then mirror back.
-        let th = if m > 0.0 { pin_angle } else { std::f64::consts::PI - pin_angle };
+        let th = if m > 0.0 {
+            pin_angle
+        } else {
+            std::f64::consts::PI - pin_angle
+        };
         let b = Vec2::new(th.cos(), th.sin()) * self.r2;
         let d = Vec2::new(self.r1, 0.0);
         // c: left of b→D (above AD); e: right of b→D (below).
@@ -174,7 +182,11 @@ impl LegDimensions {
         // away from D (for a rhombus, the parallelogram root g = f + e − D).
         let g1 = circles(f, self.r8, e, self.r9, true, pin_angle)?;
         let g2 = circles(f, self.r8, e, self.r9, false, pin_angle)?;
-        let g = if (g1 - d).norm() >= (g2 - d).norm() { g1 } else { g2 };
+        let g = if (g1 - d).norm() >= (g2 - d).norm() {
+            g1
+        } else {
+            g2
+        };
         let foot = e + rotate(-self.beta, (g - e) / (g - e).norm()) * self.r10;
         let mir = |v: Vec2| Vec2::new(m * v.x, v.y);
         Ok(LegPose {

@@ -23,7 +23,12 @@ pub enum Leg {
 
 impl Leg {
     /// All legs in the order LF, LR, RF, RR.
-    pub const ALL: [Leg; 4] = [Leg::LeftFront, Leg::LeftRear, Leg::RightFront, Leg::RightRear];
+    pub const ALL: [Leg; 4] = [
+        Leg::LeftFront,
+        Leg::LeftRear,
+        Leg::RightFront,
+        Leg::RightRear,
+    ];
 
     /// Index 0..4 in [`Leg::ALL`].
     pub fn index(self) -> usize {
@@ -106,14 +111,32 @@ impl Default for MassAssumptions {
 
 impl MassAssumptions {
     fn validate(&self) -> Result<()> {
-        positive(|| "mass assumptions: wood density".into(), self.wood_density)?;
+        positive(
+            || "mass assumptions: wood density".into(),
+            self.wood_density,
+        )?;
         positive(|| "mass assumptions: bar section".into(), self.bar_section)?;
-        non_negative(|| "mass assumptions: wheel thickness".into(), self.wheel_thickness)?;
+        non_negative(
+            || "mass assumptions: wheel thickness".into(),
+            self.wheel_thickness,
+        )?;
         non_negative(|| "mass assumptions: wheels".into(), self.wheels)?;
-        non_negative(|| "mass assumptions: carriage mass".into(), self.carriage_mass)?;
-        finite(|| "mass assumptions: carriage cg x".into(), self.carriage_cg.x)?;
-        finite(|| "mass assumptions: carriage cg y".into(), self.carriage_cg.y)?;
-        non_negative(|| "mass assumptions: gyration radius".into(), self.carriage_gyration_radius)?;
+        non_negative(
+            || "mass assumptions: carriage mass".into(),
+            self.carriage_mass,
+        )?;
+        finite(
+            || "mass assumptions: carriage cg x".into(),
+            self.carriage_cg.x,
+        )?;
+        finite(
+            || "mass assumptions: carriage cg y".into(),
+            self.carriage_cg.y,
+        )?;
+        non_negative(
+            || "mass assumptions: gyration radius".into(),
+            self.carriage_gyration_radius,
+        )?;
         Ok(())
     }
 }
@@ -172,7 +195,11 @@ impl Machine {
     /// # Errors
     /// [`Error::InvalidParameter`] for a bad dimension or mass datum, and the leg's
     /// [`Error::ClosureFailed`] if a leg cannot assemble over a full crank turn.
-    pub fn new(dims: LegDimensions, arrangement: CrankArrangement, mass: MassAssumptions) -> Result<Self> {
+    pub fn new(
+        dims: LegDimensions,
+        arrangement: CrankArrangement,
+        mass: MassAssumptions,
+    ) -> Result<Self> {
         dims.validate()?;
         mass.validate()?;
         for p in arrangement.phases() {
@@ -282,7 +309,10 @@ impl Machine {
         };
         let mut pins: Vec<f64> = Vec::new();
         for p in self.arrangement.phases() {
-            if !pins.iter().any(|q| ((q - p + PI).rem_euclid(2.0 * PI) - PI).abs() < 1e-9) {
+            if !pins
+                .iter()
+                .any(|q| ((q - p + PI).rem_euclid(2.0 * PI) - PI).abs() < 1e-9)
+            {
                 pins.push(p);
             }
         }
@@ -304,20 +334,27 @@ impl Machine {
             let f_local = rotate(-mir * d.alpha, x(d.r7));
             let foot_local = rotate(-mir * d.beta, x(d.r10));
             out[bodies::leg_link(k, 3)] = bar(Vec2::zeros(), x(d.r3));
-            out[bodies::leg_link(k, 4)] =
-                MassProperties::combine(&[bar(Vec2::zeros(), x(d.r4)), bar(Vec2::zeros(), f_local)]);
+            out[bodies::leg_link(k, 4)] = MassProperties::combine(&[
+                bar(Vec2::zeros(), x(d.r4)),
+                bar(Vec2::zeros(), f_local),
+            ]);
             out[bodies::leg_link(k, 5)] = bar(Vec2::zeros(), x(d.r5));
             out[bodies::leg_link(k, 6)] = bar(Vec2::zeros(), x(d.r6));
             out[bodies::leg_link(k, 7)] = bar(Vec2::zeros(), x(d.r8));
-            out[bodies::leg_link(k, 8)] =
-                MassProperties::combine(&[bar(Vec2::zeros(), x(d.r9)), bar(Vec2::zeros(), foot_local)]);
+            out[bodies::leg_link(k, 8)] = MassProperties::combine(&[
+                bar(Vec2::zeros(), x(d.r9)),
+                bar(Vec2::zeros(), foot_local),
+            ]);
         }
         out
     }
 
     /// Local coordinates of leg `leg`'s foot on its link 8, m.
     pub fn foot_local(&self, leg: Leg) -> Vec2 {
-        rotate(-leg.side().mirror() * self.dims.beta, Vec2::new(self.dims.r10, 0.0))
+        rotate(
+            -leg.side().mirror() * self.dims.beta,
+            Vec2::new(self.dims.r10, 0.0),
+        )
     }
 
     /// The topology of the whole machine: 28 links, 39 revolute pairs and 1 rolling pair.
@@ -341,7 +378,13 @@ impl Machine {
     ///
     /// # Errors
     /// The builder's and solver's errors.
-    pub fn linkage(&self, support: Leg, theta: f64, foot_x: f64, wheel_angle: f64) -> Result<SupportLinkage> {
+    pub fn linkage(
+        &self,
+        support: Leg,
+        theta: f64,
+        foot_x: f64,
+        wheel_angle: f64,
+    ) -> Result<SupportLinkage> {
         let d = &self.dims;
         let pose = self.frame_pose(support, theta, foot_x)?;
         let psi = pose.pitch;
@@ -379,7 +422,11 @@ impl Machine {
             let pin = Vec2::new(phase.cos(), phase.sin()) * d.r2;
             b.multiple_revolute(&[(crank, pin), (l3, Vec2::zeros()), (l5, Vec2::zeros())]);
             b.revolute(l3, x(d.r3), l4, x(d.r4));
-            b.multiple_revolute(&[(frame, x(mir * d.r1)), (l4, Vec2::zeros()), (l6, Vec2::zeros())]);
+            b.multiple_revolute(&[
+                (frame, x(mir * d.r1)),
+                (l4, Vec2::zeros()),
+                (l6, Vec2::zeros()),
+            ]);
             b.multiple_revolute(&[(l5, x(d.r5)), (l6, x(d.r6)), (l8, Vec2::zeros())]);
             b.revolute(l4, rotate(-mir * d.alpha, x(d.r7)), l7, Vec2::zeros());
             b.revolute(l7, x(d.r8), l8, x(d.r9));

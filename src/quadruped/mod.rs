@@ -10,10 +10,14 @@
 mod gait;
 mod geometry;
 mod machine;
+mod walk;
 
 pub use gait::{kinematic_gait, Gait, GaitSample, GaitSwitch};
 pub use geometry::{LegDimensions, LegPose, LegSide};
-pub use machine::{bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage};
+pub use machine::{
+    bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
+};
+pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkSample};
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
 pub const DEFAULT_CARRIAGE_MASS: f64 = 0.39;

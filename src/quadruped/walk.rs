@@ -1,0 +1,496 @@
+//! Walking dynamics: the generalised EOM of the machine under its current support foot,
+//! touch-down events located by the integrator, and an impact law at each switch.
+
+use crate::eom::{cross_inertia, GeneralisedEom, Gravity, Torque, TorqueLaw};
+use crate::error::{finite, non_negative};
+use crate::integrate::{Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, State};
+use crate::kinematics::Configuration;
+use crate::linkage::{Linkage, PlanarLinkage};
+use crate::math::{perp, Vec2};
+use crate::quadruped::{bodies, Leg, Machine};
+use crate::Result;
+
+/// Where the drive torque acts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Drive {
+    /// On the crank shaft, reacting on the frame: M = T (T·(1 − h₁) in the paper's
+    /// absolute crank angle).
+    #[default]
+    CrankShaft,
+    /// On the wheel shaft, reacting on the frame: M = T·(h_wheel − h_frame).
+    WheelShaft,
+}
+
+/// What happens to the velocities when a new foot touches down.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ImpactLaw {
+    /// Perfectly plastic contact: generalised momentum projected on the new constraints,
+    /// θ̇⁺ = θ̇⁻·I_js/I_j. Never gains energy (Cauchy–Schwarz).
+    #[default]
+    Plastic,
+    /// The crank speed is kept: θ̇⁺ = θ̇⁻. What a reader might assume; it is not a
+    /// momentum balance and can *create* energy when I_j > I_s.
+    CrankSpeedContinuous,
+}
+
+/// Settings of a walking run. Defaults per field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkOptions {
+    /// Drive torque in the forward-walking sense (clockwise crank), N·m. Default 0.004.
+    pub torque: f64,
+    /// Where it acts. Default crank shaft.
+    pub drive: Drive,
+    /// Slope γ, rad, downhill positive. Default 0.
+    pub slope: f64,
+    /// Gravity, m/s². Default 9.81.
+    pub gravity: f64,
+    /// Impact law at support changes. Default plastic.
+    pub impact: ImpactLaw,
+    /// Duration, s. Default 5.
+    pub duration: f64,
+    /// Output interval, s. Default 1 ms.
+    pub output_interval: f64,
+    /// Initial crank angle relative to the frame, rad. Default 0.
+    pub theta0: f64,
+    /// Initial crank rate, rad/s (negative walks forward). Default 0.
+    pub omega0: f64,
+    /// Relative tolerance of the integrator. Default 1e-9.
+    pub rtol: f64,
+}
+
+impl Default for WalkOptions {
+    fn default() -> Self {
+        Self {
+            torque: 0.004,
+            drive: Drive::CrankShaft,
+            slope: 0.0,
+            gravity: 9.81,
+            impact: ImpactLaw::Plastic,
+            duration: 5.0,
+            output_interval: 1e-3,
+            theta0: 0.0,
+            omega0: 0.0,
+            rtol: 1e-9,
+        }
+    }
+}
+
+/// A support change during a walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Switch {
+    /// Time of touch-down, s.
+    pub t: f64,
+    /// Crank angle relative to the frame, rad.
+    pub theta: f64,
+    /// Old support foot.
+    pub from: Leg,
+    /// New support foot.
+    pub to: Leg,
+    /// Crank rate before and after, rad/s.
+    pub omega: (f64, f64),
+    /// Carriage (crank axis) horizontal speed before and after, m/s.
+    pub carriage_speed: (f64, f64),
+    /// Kinetic energy lost, J (negative when the impact law creates energy).
+    pub energy_lost: f64,
+    /// Horizontal ground speed of the new foot just before touch-down (skid), m/s.
+    pub skid_speed: f64,
+    /// Where the new foot lands, m.
+    pub foot_x: f64,
+}
+
+/// One output sample of a walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkSample {
+    /// Time, s.
+    pub t: f64,
+    /// Crank angle relative to the frame, rad.
+    pub theta: f64,
+    /// Crank rate, rad/s.
+    pub omega: f64,
+    /// Crank acceleration, rad/s².
+    pub alpha: f64,
+    /// The support foot.
+    pub support: Leg,
+    /// Crank axis A in the ground frame, m (its x is the carriage position).
+    pub crank_axis: Vec2,
+    /// Carriage velocity (of A), m/s.
+    pub carriage_velocity: Vec2,
+    /// Carriage acceleration (of A), m/s².
+    pub carriage_acceleration: Vec2,
+    /// Pitch of the frame, rad.
+    pub pitch: f64,
+    /// Feet in the ground frame (LF, LR, RF, RR), m.
+    pub feet: [Vec2; 4],
+    /// Ground force on the support foot (tangential x, normal y), N.
+    pub foot_force: Vec2,
+    /// Ground force on the wheel (tangential x, normal y), N.
+    pub wheel_force: Vec2,
+    /// Kinetic energy, J.
+    pub kinetic: f64,
+    /// Potential energy of gravity, J.
+    pub potential: f64,
+    /// Work done by the drive since the start, J.
+    pub drive_work: f64,
+}
+
+/// The result of a walk.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Walk {
+    /// Samples at the output interval.
+    pub samples: Vec<WalkSample>,
+    /// Support changes, in order.
+    pub switches: Vec<Switch>,
+    /// Largest |E_kin + V + impact losses − drive work − E₀| over the samples, J.
+    pub energy_balance_error: f64,
+    /// Integrator steps accepted.
+    pub steps: usize,
+}
+
+struct Phase {
+    start: f64,
+    linkage: PlanarLinkage,
+    support: Leg,
+    /// Drive work done before this phase, J, and the input angle at its start.
+    work_before: f64,
+    drive_angle_start: f64,
+    lost_before: f64,
+}
+
+struct WalkSystem<'m> {
+    machine: &'m Machine,
+    eom: GeneralisedEom<PlanarLinkage>,
+    cfg: Configuration,
+    support: Leg,
+    impact: ImpactLaw,
+    drive: Drive,
+    torque: f64,
+    phases: Vec<Phase>,
+    switches: Vec<Switch>,
+    lost: f64,
+    work: f64,
+    others: [Leg; 3],
+}
+
+fn others(support: Leg) -> [Leg; 3] {
+    let mut o = [Leg::LeftFront; 3];
+    let mut k = 0;
+    for l in Leg::ALL {
+        if l != support {
+            o[k] = l;
+            k += 1;
+        }
+    }
+    o
+}
+
+fn drive_angle(drive: Drive, cfg: &Configuration) -> f64 {
+    match drive {
+        Drive::CrankShaft => cfg.body(bodies::CRANK).angle - cfg.body(bodies::FRAME).angle,
+        Drive::WheelShaft => cfg.body(bodies::WHEEL).angle - cfg.body(bodies::FRAME).angle,
+    }
+}
+
+impl WalkSystem<'_> {
+    fn foot(&self, cfg: &Configuration, leg: Leg) -> crate::kinematics::PointKinematics {
+        cfg.body(bodies::leg_link(leg.index(), 8))
+            .point(self.machine.foot_local(leg))
+    }
+}
+
+impl OdeSystem for WalkSystem<'_> {
+    fn derivative(&mut self, t: f64, y: State) -> Result<State> {
+        let terms = self.eom.terms(t, y[0], y[1], &mut self.cfg)?;
+        Ok([y[1], terms.acceleration])
+    }
+    fn event_count(&self) -> usize {
+        3
+    }
+    fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
+        self.eom.linkage().solve(y[0], &mut self.cfg)?;
+        for (o, leg) in out.iter_mut().zip(self.others) {
+            *o = self.foot(&self.cfg, leg).position.y;
+        }
+        Ok(())
+    }
+    fn event_direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+    fn on_event(&mut self, i: usize, t: f64, y: State) -> Result<EventAction> {
+        let to = self.others[i];
+        let from = self.support;
+        self.eom.linkage().solve(y[0], &mut self.cfg)?;
+        let before = self.cfg.clone();
+        let foot = self.foot(&before, to);
+        let wheel_angle = before.body(bodies::WHEEL).angle;
+        let sl = self
+            .machine
+            .linkage_from(&before, to, foot.position.x, wheel_angle)?;
+        let after = sl.solve_new(y[0])?;
+        let masses = self.eom.masses();
+        let i_s = cross_inertia(masses, &before, &before);
+        let i_j = cross_inertia(masses, &after, &after);
+        let i_js = cross_inertia(masses, &before, &after);
+        let omega_after = match self.impact {
+            ImpactLaw::Plastic => y[1] * i_js / i_j,
+            ImpactLaw::CrankSpeedContinuous => y[1],
+        };
+        let lost = 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after;
+        let speed = |c: &Configuration, w: f64| c.body(bodies::FRAME).origin_h.x * w;
+        // Drive work up to the switch, then a fresh phase.
+        let prev = self.phases.last().map_or(0.0, |p| p.work_before);
+        let start_angle = self.phases.last().map_or(0.0, |p| p.drive_angle_start);
+        self.work = prev + self.torque_signed() * (drive_angle(self.drive, &before) - start_angle);
+        self.lost += lost;
+        self.switches.push(Switch {
+            t,
+            theta: y[0],
+            from,
+            to,
+            omega: (y[1], omega_after),
+            carriage_speed: (speed(&before, y[1]), speed(&after, omega_after)),
+            energy_lost: lost,
+            skid_speed: foot.h.x * y[1],
+            foot_x: foot.position.x,
+        });
+        self.phases.push(Phase {
+            start: t,
+            linkage: sl.clone(),
+            support: to,
+            work_before: self.work,
+            drive_angle_start: drive_angle(self.drive, &after),
+            lost_before: self.lost,
+        });
+        *self.eom.linkage_mut() = sl;
+        self.cfg = after;
+        self.support = to;
+        self.others = others(to);
+        Ok(EventAction::Reset([y[0], omega_after]))
+    }
+}
+
+impl WalkSystem<'_> {
+    fn torque_signed(&self) -> f64 {
+        -self.torque
+    }
+}
+
+impl Machine {
+    /// The support linkage for foot `support` at x = `foot_x`, assembled at the pose of
+    /// `from` (any solved configuration of this machine).
+    ///
+    /// # Errors
+    /// The builder's and solver's errors.
+    pub fn linkage_from(
+        &self,
+        from: &Configuration,
+        support: Leg,
+        foot_x: f64,
+        wheel_angle: f64,
+    ) -> Result<PlanarLinkage> {
+        let theta = from.body(bodies::CRANK).angle - from.body(bodies::FRAME).angle;
+        Ok(self.linkage(support, theta, foot_x, wheel_angle)?.linkage)
+    }
+
+    /// The generalised EOM of the machine on support linkage `linkage` with the drive and
+    /// gravity of `options`.
+    ///
+    /// # Errors
+    /// Invalid options (non-finite torque or slope, negative gravity).
+    pub fn eom(
+        &self,
+        linkage: PlanarLinkage,
+        options: &WalkOptions,
+    ) -> Result<GeneralisedEom<PlanarLinkage>> {
+        finite(|| "walk: torque".into(), options.torque)?;
+        let (on, reaction) = match options.drive {
+            Drive::CrankShaft => (bodies::CRANK, bodies::FRAME),
+            Drive::WheelShaft => (bodies::WHEEL, bodies::FRAME),
+        };
+        GeneralisedEom::new(linkage, self.masses())?
+            .with_load(Torque::new(
+                on,
+                reaction,
+                TorqueLaw::Constant(-options.torque),
+            )?)?
+            .with_load(Gravity::on_slope(options.gravity, options.slope)?)
+    }
+
+    /// Walks the machine from rest (or the given initial rate) and returns the samples,
+    /// support changes and the energy balance.
+    ///
+    /// # Errors
+    /// Invalid options; the linkage's and integrator's errors (a dead point, a step-size
+    /// underflow) with the time and state where they happened.
+    pub fn walk(&self, options: &WalkOptions) -> Result<Walk> {
+        non_negative(|| "walk: duration".into(), options.duration)?;
+        crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
+        finite(|| "walk: theta0".into(), options.theta0)?;
+        finite(|| "walk: omega0".into(), options.omega0)?;
+        let support = self.support_leg(options.theta0)?;
+        let sl = self.linkage(support, options.theta0, 0.0, 0.0)?;
+        let eom = self.eom(sl.linkage.clone(), options)?;
+        let cfg = sl.linkage.solve_new(options.theta0)?;
+        let mut sys = WalkSystem {
+            machine: self,
+            eom,
+            cfg: cfg.clone(),
+            support,
+            impact: options.impact,
+            drive: options.drive,
+            torque: options.torque,
+            phases: vec![Phase {
+                start: 0.0,
+                linkage: sl.linkage,
+                support,
+                work_before: 0.0,
+                drive_angle_start: drive_angle(options.drive, &cfg),
+                lost_before: 0.0,
+            }],
+            switches: Vec::new(),
+            lost: 0.0,
+            work: 0.0,
+            others: others(support),
+        };
+        let mut dopri = Dopri5::new(Dopri5Options {
+            rtol: options.rtol,
+            atol: [1e-12, 1e-10],
+            ..Default::default()
+        })?;
+        let dt = options.output_interval;
+        let mut raw: Vec<(f64, State)> = Vec::new();
+        let mut next = 0usize;
+        let y0 = [options.theta0, options.omega0];
+        let outcome = dopri.integrate(&mut sys, 0.0, y0, options.duration, |r| {
+            if let Report::Step(s) = r {
+                loop {
+                    let t = next as f64 * dt;
+                    if t > s.t1() || t > options.duration {
+                        break;
+                    }
+                    if t >= s.t0() {
+                        raw.push((t, s.interpolate(t)));
+                    }
+                    next += 1;
+                }
+            }
+        })?;
+        let phases = std::mem::take(&mut sys.phases);
+        let switches = std::mem::take(&mut sys.switches);
+        let eom = sys.eom;
+        let mut samples = Vec::with_capacity(raw.len());
+        let mut e0 = None;
+        let mut worst = 0.0f64;
+        let mut pi = 0usize;
+        let mut cfg = phases[0].linkage.configuration();
+        let mut eom = eom;
+        *eom.linkage_mut() = phases[0].linkage.clone();
+        for (t, y) in raw {
+            // Samples at a switch instant belong to the phase after it.
+            let mut changed = false;
+            while pi + 1 < phases.len() && t >= phases[pi + 1].start {
+                pi += 1;
+                changed = true;
+            }
+            if changed {
+                *eom.linkage_mut() = phases[pi].linkage.clone();
+                cfg.invalidate();
+            }
+            let ph = &phases[pi];
+            let terms = eom.terms(t, y[0], y[1], &mut cfg)?;
+            let frame = cfg.body(bodies::FRAME);
+            let a = frame.point(Vec2::zeros());
+            let mut feet = [Vec2::zeros(); 4];
+            for leg in Leg::ALL {
+                feet[leg.index()] = cfg
+                    .body(bodies::leg_link(leg.index(), 8))
+                    .point(self.foot_local(leg))
+                    .position;
+            }
+            let kinetic = eom.kinetic_energy(y[1], &cfg);
+            let potential = eom.potential_energy(&cfg);
+            let drive_work = ph.work_before
+                + (-options.torque) * (drive_angle(options.drive, &cfg) - ph.drive_angle_start);
+            let balance = kinetic + potential + ph.lost_before - drive_work;
+            let e_ref = *e0.get_or_insert(balance);
+            worst = worst.max((balance - e_ref).abs());
+            let (foot_force, wheel_force) =
+                self.ground_forces(&eom, &cfg, ph.support, y[1], terms.acceleration, options)?;
+            samples.push(WalkSample {
+                t,
+                theta: y[0],
+                omega: y[1],
+                alpha: terms.acceleration,
+                support: ph.support,
+                crank_axis: a.position,
+                carriage_velocity: a.h * y[1],
+                carriage_acceleration: a.h * terms.acceleration + a.h_prime * y[1] * y[1],
+                pitch: frame.angle,
+                feet,
+                foot_force,
+                wheel_force,
+                kinetic,
+                potential,
+                drive_work,
+            });
+        }
+        Ok(Walk {
+            samples,
+            switches,
+            energy_balance_error: worst,
+            steps: outcome.stats.accepted,
+        })
+    }
+
+    /// Ground forces on the support foot and on the wheel (N, ground frame) from the
+    /// momentum balance of the whole machine, the wheel's own moment balance giving the
+    /// wheel's tangential force.
+    fn ground_forces(
+        &self,
+        eom: &GeneralisedEom<PlanarLinkage>,
+        cfg: &Configuration,
+        support: Leg,
+        omega: f64,
+        alpha: f64,
+        options: &WalkOptions,
+    ) -> Result<(Vec2, Vec2)> {
+        let g = Gravity::on_slope(options.gravity, options.slope)?.g;
+        let masses = eom.masses();
+        let foot = cfg
+            .body(bodies::leg_link(support.index(), 8))
+            .point(self.foot_local(support))
+            .position;
+        let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
+        // Σ m a_g − Σ m g = F_foot + F_wheel; Σ[(r − P) × m(a_g − g) + J φ̈] = (r_c − P) × F_wheel.
+        let mut lin = Vec2::zeros();
+        let mut ang = 0.0;
+        for (m, b) in masses.iter().zip(cfg.bodies()).skip(1) {
+            let p = b.point(m.cg);
+            let acc = p.h * alpha + p.h_prime * omega * omega;
+            let f = (acc - g) * m.mass;
+            lin += f;
+            ang +=
+                cross(p.position - foot, f) + m.inertia * (b.h * alpha + b.h_prime * omega * omega);
+        }
+        let wheel = cfg.body(bodies::WHEEL);
+        let wm = masses[bodies::WHEEL];
+        let wheel_alpha = wheel.h * alpha + wheel.h_prime * omega * omega;
+        let wheel_torque = match options.drive {
+            Drive::WheelShaft => -options.torque,
+            Drive::CrankShaft => 0.0,
+        };
+        // Wheel about its centre: J φ̈ = r·f_t + T_drive (contact force (f_t, N) at (0, −r)).
+        let r = self.dims.r11;
+        let f_t = (wm.inertia * wheel_alpha - wheel_torque) / r;
+        let contact = wheel.origin - Vec2::new(0.0, r);
+        // (r_c − P) × (f_t, N) = dx·N − dy·f_t.
+        let d = contact - foot;
+        let n = if d.x.abs() > 0.0 {
+            (ang + d.y * f_t) / d.x
+        } else {
+            f64::NAN
+        };
+        let wheel_force = Vec2::new(f_t, n);
+        let _ = perp;
+        Ok((lin - wheel_force, wheel_force))
+    }
+}
