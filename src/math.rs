@@ -119,6 +119,7 @@ impl DenseLu {
         }
     }
 
+    #[allow(clippy::needless_range_loop)]
     /// Solves A·x = b in place (b becomes x) with the factorisation; `tmp` has length n.
     pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
         let n = self.n;

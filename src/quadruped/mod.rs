@@ -7,6 +7,7 @@
 //! generalised coordinate θ is the crank angle relative to the frame; forward walking
 //! turns the crank clockwise (θ decreasing).
 
+pub mod calibrate;
 mod gait;
 mod geometry;
 mod machine;
@@ -20,6 +21,6 @@ pub use machine::{
 pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkSample};
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
-pub const DEFAULT_CARRIAGE_MASS: f64 = 0.39;
+pub const DEFAULT_CARRIAGE_MASS: f64 = 0.3815;
 /// Fitted x of the frame + carriage centre of gravity in the frame, m (see `calibrate`).
-pub const DEFAULT_CARRIAGE_CG_X: f64 = -0.1115;
+pub const DEFAULT_CARRIAGE_CG_X: f64 = -0.11147;

@@ -1,0 +1,128 @@
+#![cfg(feature = "quadruped")]
+//! Dynamics of the walking machine: identities the model must hold.
+
+use linkdyn::quadruped::calibrate::{calibrate, CalibrationTargets};
+use linkdyn::quadruped::*;
+use linkdyn::{GeneralisedEom, Linkage};
+
+fn design_n(arr: CrankArrangement) -> Machine {
+    Machine::new(LegDimensions::design_n(), arr, MassAssumptions::default()).unwrap()
+}
+
+#[test]
+fn c_is_half_di_dtheta_for_every_support_foot() {
+    let m = design_n(CrankArrangement::A);
+    for (k, leg) in Leg::ALL.into_iter().enumerate() {
+        let th = -0.4 - 1.5 * k as f64;
+        let sl = m.linkage(leg, th, 0.0, 0.0).unwrap();
+        let eom = GeneralisedEom::new(sl.linkage.clone(), m.masses()).unwrap();
+        let mut cfg = sl.linkage.configuration();
+        let h = 1e-5;
+        let mut i_at = |t: f64| {
+            sl.linkage.solve(t, &mut cfg).unwrap();
+            eom.inertia_terms(&cfg)
+        };
+        let (ip, _) = i_at(th + h);
+        let (im, _) = i_at(th - h);
+        let (i0, c0) = i_at(th);
+        let fd = (ip - im) / (2.0 * h) * 0.5;
+        assert!(
+            (fd - c0).abs() < 1e-7 * i0,
+            "{leg:?}: C = {c0}, ½dI/dθ ≈ {fd}"
+        );
+    }
+}
+
+#[test]
+fn energy_balance_closes_over_a_five_second_walk() {
+    let m = design_n(CrankArrangement::A);
+    let w = m
+        .walk(&WalkOptions {
+            duration: 5.0,
+            rtol: 1e-11,
+            ..Default::default()
+        })
+        .unwrap();
+    let input = w.samples.last().unwrap().drive_work;
+    assert!(input > 0.1, "drive work {input}");
+    let rel = w.energy_balance_error / input;
+    assert!(
+        rel < 1e-8,
+        "energy balance error {} J = {rel:e} of the input work",
+        w.energy_balance_error
+    );
+}
+
+#[test]
+fn plastic_impacts_lose_energy_and_crank_speed_continuous_keeps_omega() {
+    let m = design_n(CrankArrangement::A);
+    let w = m
+        .walk(&WalkOptions {
+            duration: 1.5,
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(w.switches.len() >= 8);
+    assert!(w.switches.iter().all(|s| s.energy_lost > 0.0));
+    let w = m
+        .walk(&WalkOptions {
+            duration: 1.5,
+            impact: ImpactLaw::CrankSpeedContinuous,
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(w.switches.iter().all(|s| s.omega.0 == s.omega.1));
+}
+
+#[test]
+fn support_order_and_switch_angles_of_the_reconstruction() {
+    let m = design_n(CrankArrangement::A);
+    let g = kinematic_gait(&m, 0.0, 1.0, 0.5f64.to_radians()).unwrap();
+    let turns: Vec<f64> = g.switches.iter().map(|s| s.turn.to_degrees()).collect();
+    let expect = [90.7, 177.5, 270.7, 357.5];
+    assert_eq!(turns.len(), 4);
+    for (a, e) in turns.iter().zip(expect) {
+        assert!((a - e).abs() < 0.1, "switch at {a}°, design notes {e}°");
+    }
+    let mut seq = g.support_sequence();
+    let i = seq.iter().position(|l| *l == Leg::LeftFront).unwrap();
+    seq.rotate_left(i);
+    assert_eq!(
+        seq,
+        vec![
+            Leg::LeftFront,
+            Leg::LeftRear,
+            Leg::RightFront,
+            Leg::RightRear
+        ]
+    );
+    let g = kinematic_gait(&m, 0.0, 3.0, 0.5f64.to_radians()).unwrap();
+    let within = |x: f64, r: f64| (x / r - 1.0).abs() < 0.02;
+    assert!(
+        within(g.advance_per_turn(), 0.1102),
+        "{}",
+        g.advance_per_turn()
+    );
+    assert!(within(g.stride_height(), 0.0146), "{}", g.stride_height());
+    let (lo, hi) = g.range(|s| s.pitch.to_degrees());
+    assert!(within(-lo, 0.46) && within(hi, 0.46), "{lo} {hi}");
+}
+
+#[test]
+fn rerunning_the_calibration_finds_the_defaults() {
+    // Start away from the defaults so the fit has work to do.
+    let mut m = design_n(CrankArrangement::A);
+    m.mass.carriage_mass = 0.30;
+    m.mass.carriage_cg.x = -0.105;
+    let c = calibrate(&m, &CalibrationTargets::default()).unwrap();
+    assert!(c.iterations > 1);
+    println!("{c:?}");
+    assert!(
+        (c.carriage_mass - DEFAULT_CARRIAGE_MASS).abs() < 1e-3,
+        "{c:?}"
+    );
+    assert!(
+        (c.carriage_cg_x - DEFAULT_CARRIAGE_CG_X).abs() < 1e-5,
+        "{c:?}"
+    );
+}
