@@ -9,6 +9,7 @@ pub mod eom;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+pub mod plot;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
