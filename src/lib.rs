@@ -12,6 +12,7 @@ pub mod eom;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
 
