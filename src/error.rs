@@ -172,6 +172,7 @@ pub(crate) fn positive(item: impl FnOnce() -> String, value: f64) -> Result<f64>
 }
 
 /// Checks that `value` is finite and not negative.
+#[allow(dead_code)] // for mass properties (the eom layer)
 pub(crate) fn non_negative(item: impl FnOnce() -> String, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)

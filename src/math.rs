@@ -120,6 +120,7 @@ impl DenseLu {
     }
 
     /// Solves A·x = b in place (b becomes x) with the factorisation; `tmp` has length n.
+    #[allow(clippy::needless_range_loop)] // triangular index loops read clearer as ranges
     pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
         let n = self.n;
         for i in 0..n {

@@ -178,7 +178,7 @@ impl FourBar {
         let dist = e.norm();
         let a = (self.r3 * self.r3 - self.r4 * self.r4 + dist * dist) / (2.0 * dist);
         let h2 = self.r3 * self.r3 - a * a;
-        if !(h2 >= 0.0) || dist == 0.0 {
+        if h2.is_nan() || h2 < 0.0 || dist == 0.0 {
             return Err(Error::ClosureFailed {
                 theta,
                 loop_index: 0,

@@ -295,6 +295,7 @@ impl PlanarBuilder {
     /// A disc (body `disc`, centre at its point `centre`, `radius` m) rolling without slip
     /// on the line of body `line` through `pa` with direction `direction` (disc on its left);
     /// `contact_at_zero` (m) places the contact along the line when φ_disc − φ_line = 0.
+    #[allow(clippy::too_many_arguments)] // mirrors `prismatic`, plus the disc's two numbers
     pub fn rolling(
         &mut self,
         line: BodyId,
@@ -958,7 +959,7 @@ impl PlanarLinkage {
         let mut worst = (0usize, 0.0f64);
         for (i, l) in self.loops.iter().enumerate() {
             let r = (s.world[l.cut_joint][0] - s.world[l.cut_joint][1]).norm();
-            if !(r <= worst.1) {
+            if r.is_nan() || r > worst.1 {
                 worst = (i, r);
             }
         }
@@ -1035,7 +1036,6 @@ impl PlanarLinkage {
             child.origin_h = pd - cd;
             child.origin_h_prime = pdd - cdd;
         }
-        drop(parts);
         cfg.mark_solved(theta);
     }
 
@@ -1098,9 +1098,7 @@ impl PlanarLinkage {
             Some(e) => {
                 cfg.clone_from(prev);
                 if depth >= 12 {
-                    if let Err(err) = outcome {
-                        return Err(err);
-                    }
+                    outcome?;
                     return Err(e);
                 }
                 let mid = t0 + 0.5 * dt;

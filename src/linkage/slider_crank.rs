@@ -76,7 +76,7 @@ impl Linkage for SliderCrank {
         let b = Vec2::new(r * ct, r * st);
         let sin3 = (e - r * st) / l;
         let cos3_sq = 1.0 - sin3 * sin3;
-        if !(cos3_sq >= 0.0) {
+        if cos3_sq.is_nan() || cos3_sq < 0.0 {
             return Err(Error::ClosureFailed {
                 theta,
                 loop_index: 0,
