@@ -8,6 +8,7 @@ pub use error::{Error, Result};
 pub mod kinematics;
 pub mod linkage;
 mod math;
+pub mod reference;
 
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
