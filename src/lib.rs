@@ -12,7 +12,7 @@ pub mod reference;
 
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
-    Assembly, BodyId, FourBar, GrashofClass, JointId, JointKind, Linkage, PlanarBuilder,
-    PlanarLinkage, SliderCrank, SolverOptions, Topology,
+    Assembly, BodyId, FourBar, GrashofClass, InputRange, JointId, JointKind, Linkage,
+    PlanarBuilder, PlanarLinkage, SliderCrank, SolverOptions, Topology,
 };
 pub use math::{perp, rotate, Vec2};

@@ -6,7 +6,7 @@ mod mobility;
 mod planar;
 mod slider_crank;
 
-pub use four_bar::{Assembly, FourBar, GrashofClass};
+pub use four_bar::{Assembly, FourBar, GrashofClass, InputRange};
 pub use mobility::Topology;
 pub use planar::{
     BodyId, JointId, JointKind, JointView, PlanarBuilder, PlanarLinkage, SolverOptions,
