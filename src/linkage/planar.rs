@@ -1099,12 +1099,35 @@ impl PlanarLinkage {
                 cfg.clone_from(prev);
                 if depth >= 12 {
                     outcome?;
-                    return Err(e);
+                    return Err(self.dead_point_or(e, theta, s));
                 }
                 let mid = t0 + 0.5 * dt;
                 self.step_to(mid, cfg, prev, s, depth + 1)?;
                 self.step_to(theta, cfg, prev, s, depth + 1)
             }
+        }
+    }
+
+    /// A jump that the Taylor prediction misses even at the smallest step is the input
+    /// running into a fold (a dead point, where q′ grows like 1/√|θ − θ*|) when Φ_q at the
+    /// new solution is ill-conditioned: report that as [`Error::Singular`], else `e`.
+    fn dead_point_or(&self, e: Error, theta: f64, s: &mut Scratch) -> Error {
+        let q = std::mem::take(&mut s.q);
+        self.positions(theta, &q, s);
+        let piv = self.jacobian(s);
+        s.q = q;
+        // At a fold Newton converges only to |Δq| ~ √tolerance, so the pivot ratio there
+        // reaches about the square root of the limit used at a converged regular solve.
+        let limit = self.options.singular_ratio.sqrt();
+        if piv.ratio > limit {
+            Error::Singular {
+                theta,
+                condition: piv.ratio,
+                limit,
+                loop_index: self.row_loop(piv.weakest_row),
+            }
+        } else {
+            e
         }
     }
 
