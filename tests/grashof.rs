@@ -44,7 +44,7 @@ fn input_ranges_follow_the_extreme_positions() {
     // |BD| at θ = 0 is 1 < |r3 − r4| = 2: the lower limit is where |BD| = 2.
     assert!((bd(min_abs) - 2.0).abs() < 1e-12);
     assert!(max_abs == PI); // |BD| ≤ 5 < r3 + r4 = 10 everywhere
-    // Double rocker (4, 4.5, 2, 5): limited both ways.
+                            // Double rocker (4, 4.5, 2, 5): limited both ways.
     let dr = fb(4.0, 4.5, 2.0, 5.0);
     let InputRange::Limited { min_abs, max_abs } = dr.input_range() else {
         panic!("limited")
