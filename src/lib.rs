@@ -15,6 +15,7 @@ mod math;
 pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
+pub mod reference;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
@@ -22,7 +23,7 @@ pub use eom::{
 };
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
-    Assembly, BodyId, FourBar, GrashofClass, JointId, JointKind, Linkage, PlanarBuilder,
-    PlanarLinkage, SliderCrank, SolverOptions, Topology,
+    Assembly, BodyId, FourBar, GrashofClass, InputRange, JointId, JointKind, Linkage,
+    PlanarBuilder, PlanarLinkage, SliderCrank, SolverOptions, Topology,
 };
 pub use math::{perp, rotate, Vec2};

@@ -295,7 +295,7 @@ impl PlanarBuilder {
     /// A disc (body `disc`, centre at its point `centre`, `radius` m) rolling without slip
     /// on the line of body `line` through `pa` with direction `direction` (disc on its left);
     /// `contact_at_zero` (m) places the contact along the line when φ_disc − φ_line = 0.
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)] // mirrors `prismatic`, plus the disc's two numbers
     pub fn rolling(
         &mut self,
         line: BodyId,
@@ -959,7 +959,7 @@ impl PlanarLinkage {
         let mut worst = (0usize, 0.0f64);
         for (i, l) in self.loops.iter().enumerate() {
             let r = (s.world[l.cut_joint][0] - s.world[l.cut_joint][1]).norm();
-            if !(r <= worst.1) {
+            if r.is_nan() || r > worst.1 {
                 worst = (i, r);
             }
         }
@@ -1099,12 +1099,35 @@ impl PlanarLinkage {
                 cfg.clone_from(prev);
                 if depth >= 12 {
                     outcome?;
-                    return Err(e);
+                    return Err(self.dead_point_or(e, theta, s));
                 }
                 let mid = t0 + 0.5 * dt;
                 self.step_to(mid, cfg, prev, s, depth + 1)?;
                 self.step_to(theta, cfg, prev, s, depth + 1)
             }
+        }
+    }
+
+    /// A jump that the Taylor prediction misses even at the smallest step is the input
+    /// running into a fold (a dead point, where q′ grows like 1/√|θ − θ*|) when Φ_q at the
+    /// new solution is ill-conditioned: report that as [`Error::Singular`], else `e`.
+    fn dead_point_or(&self, e: Error, theta: f64, s: &mut Scratch) -> Error {
+        let q = std::mem::take(&mut s.q);
+        self.positions(theta, &q, s);
+        let piv = self.jacobian(s);
+        s.q = q;
+        // At a fold Newton converges only to |Δq| ~ √tolerance, so the pivot ratio there
+        // reaches about the square root of the limit used at a converged regular solve.
+        let limit = self.options.singular_ratio.sqrt();
+        if piv.ratio > limit {
+            Error::Singular {
+                theta,
+                condition: piv.ratio,
+                limit,
+                loop_index: self.row_loop(piv.weakest_row),
+            }
+        } else {
+            e
         }
     }
 
