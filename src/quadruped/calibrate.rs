@@ -12,17 +12,24 @@ use std::f64::consts::PI;
 /// Crank angles per turn used for the critical slope (0.25°).
 pub const CYCLE_SAMPLES: usize = 1440;
 
-/// Mean crank rate over whole crank turns after `settle` s, rad/s (negative forward).
-pub fn steady_crank_speed(walk: &Walk, settle: f64) -> Option<f64> {
-    let s: Vec<_> = walk.samples.iter().filter(|s| s.t >= settle).collect();
-    let first = s.first()?;
-    let last = s.last()?;
+/// The samples after `settle` s that span whole crank turns (at least one).
+fn whole_turns(walk: &Walk, settle: f64) -> Option<&[crate::quadruped::WalkSample]> {
+    let from = walk.samples.iter().position(|s| s.t >= settle)?;
+    let s = &walk.samples[from..];
+    let (first, last) = (s.first()?, s.last()?);
     let turns = ((first.theta - last.theta) / (2.0 * PI)).floor();
     if turns < 1.0 {
         return None;
     }
     let target = first.theta - turns * 2.0 * PI;
-    let end = s.iter().find(|x| x.theta <= target)?;
+    let n = s.iter().position(|x| x.theta <= target)?;
+    Some(&s[..=n])
+}
+
+/// Mean crank rate over whole crank turns after `settle` s, rad/s (negative forward).
+pub fn steady_crank_speed(walk: &Walk, settle: f64) -> Option<f64> {
+    let s = whole_turns(walk, settle)?;
+    let (first, end) = (s.first()?, s.last()?);
     Some((end.theta - first.theta) / (end.t - first.t))
 }
 
@@ -32,16 +39,9 @@ pub fn steady_mean(
     settle: f64,
     f: impl Fn(&crate::quadruped::WalkSample) -> f64,
 ) -> Option<f64> {
-    let s: Vec<_> = walk.samples.iter().filter(|s| s.t >= settle).collect();
-    let first = s.first()?;
-    let last = s.last()?;
-    let turns = ((first.theta - last.theta) / (2.0 * PI)).floor();
-    if turns < 1.0 {
-        return None;
-    }
-    let target = first.theta - turns * 2.0 * PI;
-    let n = s.iter().position(|x| x.theta <= target)?;
-    Some(s[..n].iter().map(|x| f(x)).sum::<f64>() / n as f64)
+    let s = whole_turns(walk, settle)?;
+    let n = s.len() - 1;
+    Some(s[..n].iter().map(f).sum::<f64>() / n as f64)
 }
 
 /// Σ mᵢ h_gᵢ (kg·m per rad) over every body, at `n` crank angles of one forward turn from
