@@ -73,6 +73,11 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
             feet,
         })
     };
+    // One foot's height with `support` on the ground: two leg poses, not five.
+    let height = |support: Leg, foot_x: f64, th: f64, leg: Leg| -> Result<f64> {
+        let pose = machine.frame_pose(support, th, foot_x)?;
+        Ok(pose.world(machine.leg_pose(leg, th)?.foot).y)
+    };
     let mut prev = sample(support, foot_x, theta0)?;
     samples.push(prev);
     let mut th = theta0;
@@ -91,7 +96,7 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
                 let (mut a, mut b) = (th, next_th);
                 while (a - b).abs() > 1e-12 {
                     let m = 0.5 * (a + b);
-                    if sample(support, foot_x, m)?.feet[leg.index()].y > 0.0 {
+                    if height(support, foot_x, m, leg)? > 0.0 {
                         a = m;
                     } else {
                         b = m;
@@ -126,16 +131,58 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
     Ok(Gait { samples, switches })
 }
 
+/// The kinematic figures of a gait: what the paper quotes and what a design sweep ranks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitFigures {
+    /// Forward advance of the crank axis per crank turn (the stroke), m.
+    pub advance_per_turn: f64,
+    /// Largest foot height above the ground, m.
+    pub stride_height: f64,
+    /// Smallest and largest frame pitch, degrees (counter-clockwise, nose up, positive).
+    pub pitch_deg: (f64, f64),
+    /// Lowest and highest crank-axis height above the ground, m.
+    pub crank_height: (f64, f64),
+    /// Support legs in the order they take over, one cycle, starting with LF when LF
+    /// supports at all (the paper's way of writing it).
+    pub support_sequence: Vec<Leg>,
+}
+
 impl Gait {
-    /// Forward advance of the crank axis per crank turn over the last full turn, m.
+    /// The gait's figures (see [`GaitFigures`]).
+    pub fn figures(&self) -> GaitFigures {
+        let mut support_sequence = self.support_sequence();
+        if let Some(i) = support_sequence.iter().position(|l| *l == Leg::LeftFront) {
+            support_sequence.rotate_left(i);
+        }
+        GaitFigures {
+            advance_per_turn: self.advance_per_turn(),
+            stride_height: self.stride_height(),
+            pitch_deg: self.range(|s| s.pitch.to_degrees()),
+            crank_height: self.range(|s| s.crank_axis.y),
+            support_sequence,
+        }
+    }
+
+    /// Forward advance of the crank axis per crank turn over the last full turn, m
+    /// (interpolated linearly between samples; over the whole gait if it is shorter than a
+    /// turn).
     pub fn advance_per_turn(&self) -> f64 {
         let last = self.samples.last().map_or(0.0, |s| s.theta);
         let target = last + 2.0 * PI;
+        // Linear interpolation between the samples that bracket θ (θ decreases).
         let x_at = |th: f64| {
-            self.samples
-                .iter()
-                .min_by(|a, b| (a.theta - th).abs().total_cmp(&(b.theta - th).abs()))
-                .map_or(0.0, |s| s.crank_axis.x)
+            let i = self.samples.partition_point(|s| s.theta > th);
+            match (
+                i.checked_sub(1).map(|j| &self.samples[j]),
+                self.samples.get(i),
+            ) {
+                (Some(a), Some(b)) if a.theta > b.theta => {
+                    let w = (a.theta - th) / (a.theta - b.theta);
+                    a.crank_axis.x + w * (b.crank_axis.x - a.crank_axis.x)
+                }
+                (_, Some(s)) | (Some(s), None) => s.crank_axis.x,
+                (None, None) => 0.0,
+            }
         };
         x_at(last) - x_at(target)
     }

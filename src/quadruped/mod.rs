@@ -13,7 +13,7 @@ mod geometry;
 mod machine;
 mod walk;
 
-pub use gait::{kinematic_gait, Gait, GaitSample, GaitSwitch};
+pub use gait::{kinematic_gait, Gait, GaitFigures, GaitSample, GaitSwitch};
 pub use geometry::{LegDimensions, LegPose, LegSide};
 pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
