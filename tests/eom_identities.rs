@@ -140,7 +140,7 @@ proptest! {
         prop_assume!(after.is_ok());
         let after = after.unwrap();
         prop_assert!(same_pose(&before, &after));
-        let (w, ratio) = impact_speed(&m, &before, &after, omega);
+        let (w, ratio) = impact_speed(&m, &before, &after, omega).unwrap();
         let e_before = 0.5 * cross_inertia(&m, &before, &before) * omega * omega;
         let e_after = 0.5 * cross_inertia(&m, &after, &after) * w * w;
         prop_assert!(ratio <= 1.0 + 1e-12, "E+/E- = {}", ratio);
@@ -160,7 +160,7 @@ proptest! {
         // (a) The generic and the closed-form four-bar: the same constraints, all masses.
         let generic = four_bar_pinned_at(&fb, th, Vec2::zeros()).unwrap().solve_new(th).unwrap();
         let closed = fb.solve_new(th).unwrap();
-        let (w, ratio) = impact_speed(&m, &generic, &closed, omega);
+        let (w, ratio) = impact_speed(&m, &generic, &closed, omega).unwrap();
         prop_assert!((ratio - 1.0).abs() < 1e-12, "E+/E- = {}", ratio);
         prop_assert!((w - omega).abs() < 1e-12 * (1.0 + omega.abs()));
         // (b) Different constraints, but mass only on the crank, whose motion (h = 1 about
@@ -169,7 +169,7 @@ proptest! {
         prop_assume!(after.is_ok());
         let mut crank_only = vec![MassProperties::massless(); 4];
         crank_only[1] = m[1];
-        let (w, ratio) = impact_speed(&crank_only, &generic, &after.unwrap(), omega);
+        let (w, ratio) = impact_speed(&crank_only, &generic, &after.unwrap(), omega).unwrap();
         prop_assert!((ratio - 1.0).abs() < 1e-12, "E+/E- = {}", ratio);
         prop_assert!((w - omega).abs() < 1e-12 * (1.0 + omega.abs()));
     }
@@ -193,7 +193,7 @@ fn moving_the_rocker_pivot_under_a_massive_coupler_loses_energy() {
         .unwrap()
         .solve_new(1.0)
         .unwrap();
-    let (_, ratio) = impact_speed(&m, &before, &after, 5.0);
+    let (_, ratio) = impact_speed(&m, &before, &after, 5.0).unwrap();
     // Independent: E⁺/E⁻ = (a·b)²/(|a|²|b|²) for the mass-weighted velocity vectors.
     let vel = |c: &Configuration| -> Vec<f64> {
         (1..4)
@@ -209,4 +209,24 @@ fn moving_the_rocker_pivot_under_a_massive_coupler_loses_energy() {
     let expected = dot(&a, &b).powi(2) / (dot(&a, &a) * dot(&b, &b));
     assert!((ratio - expected).abs() < 1e-12, "{ratio} vs {expected}");
     assert!(ratio < 0.99, "E+/E- = {ratio}");
+}
+
+#[test]
+fn impact_onto_a_set_that_cannot_move_the_masses_is_an_error_not_nan() {
+    // Regression: with I_b = 0 the map divided by zero and returned NaN silently.
+    let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).unwrap();
+    let c = fb.solve_new(0.7).unwrap();
+    let mut frozen = c.clone();
+    for b in frozen.parts_mut().bodies.iter_mut() {
+        (b.h, b.origin_h) = (0.0, Vec2::zeros());
+    }
+    let m = vec![MassProperties::point(0.1, Vec2::new(0.01, 0.0)).unwrap(); 4];
+    for (before, after) in [(&c, &frozen), (&frozen, &c)] {
+        match impact_speed(&m, before, after, 3.0) {
+            Err(linkdyn::Error::NonPositiveInertia { theta, inertia }) => {
+                assert_eq!((theta, inertia), (0.7, 0.0));
+            }
+            other => panic!("expected NonPositiveInertia, got {other:?}"),
+        }
+    }
 }

@@ -2,6 +2,7 @@
 
 use crate::eom::MassProperties;
 use crate::kinematics::Configuration;
+use crate::{Error, Result};
 
 /// Cross inertia I_ab = Σ mᵢ h_gᵢ⁽ᵃ⁾·h_gᵢ⁽ᵇ⁾ + Jᵢ hᵢ⁽ᵃ⁾hᵢ⁽ᵇ⁾ between two constraint sets of the
 /// same bodies at the same pose (kg·m²); I_aa is the generalised inertia of set a.
@@ -35,13 +36,20 @@ pub fn cross_inertia(masses: &[MassProperties], a: &Configuration, b: &Configura
 /// motions the new constraints allow). Returns (θ̇⁺, kinetic-energy ratio E⁺/E⁻ =
 /// I_ab²/(I_a·I_b) ≤ 1).
 ///
+/// # Errors
+/// [`Error::NonPositiveInertia`] when I_a or I_b is not positive (a set in which the
+/// massive bodies cannot move): the map and the ratio are undefined there.
+///
+/// # Panics
+/// As [`cross_inertia`].
+///
 /// # Example
 /// ```
 /// use linkdyn::{impact_speed, FourBar, Assembly, Linkage, MassProperties, Vec2};
 /// let fb = FourBar::new(0.1, 0.03, 0.09, 0.07, Assembly::Open)?;
 /// let c = fb.solve_new(0.4)?;
 /// let m = vec![MassProperties::point(0.1, Vec2::new(0.01, 0.0))?; 4];
-/// let (w, ratio) = impact_speed(&m, &c, &c, 3.0);
+/// let (w, ratio) = impact_speed(&m, &c, &c, 3.0)?;
 /// assert!((w - 3.0).abs() < 1e-12 && (ratio - 1.0).abs() < 1e-12);
 /// # Ok::<(), linkdyn::Error>(())
 /// ```
@@ -50,9 +58,17 @@ pub fn impact_speed(
     before: &Configuration,
     after: &Configuration,
     omega_before: f64,
-) -> (f64, f64) {
+) -> Result<(f64, f64)> {
     let i_ab = cross_inertia(masses, before, after);
     let i_a = cross_inertia(masses, before, before);
     let i_b = cross_inertia(masses, after, after);
-    (omega_before * i_ab / i_b, i_ab * i_ab / (i_a * i_b))
+    for (inertia, c) in [(i_a, before), (i_b, after)] {
+        if !(inertia > 0.0) {
+            return Err(Error::NonPositiveInertia {
+                theta: c.theta(),
+                inertia,
+            });
+        }
+    }
+    Ok((omega_before * i_ab / i_b, i_ab * i_ab / (i_a * i_b)))
 }
