@@ -1,6 +1,7 @@
 //! Generalised EOM evaluation and integration: I, C, M (with the linkage solve) for the
-//! closed-form and the generic four-bar and for the Jansen-type eight-bar leg, and one
-//! simulated second of a motor-driven four-bar with DOPRI5 at rtol 1e-9.
+//! closed-form and the generic four-bar and for the Jansen-type eight-bar leg, the EOM's
+//! own share at a solved four-bar configuration, and one simulated second of a
+//! motor-driven four-bar with DOPRI5 at rtol 1e-9.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use linkdyn::integrate::{Dopri5, Dopri5Options, OdeSystem, State};
@@ -74,6 +75,15 @@ fn eom(c: &mut Criterion) {
                 .expect("solves");
             black_box(t.acceleration)
         })
+    });
+
+    // The EOM's own share, at a solved configuration: (I, C), and M of the two loads.
+    let solved = closed.solve_new(1.0).expect("solves");
+    g.bench_function("four_bar_inertia_terms_at", |b| {
+        b.iter(|| black_box(closed_eom.inertia_terms(black_box(&solved))))
+    });
+    g.bench_function("four_bar_moment_at", |b| {
+        b.iter(|| black_box(closed_eom.moment(0.0, black_box(10.0), black_box(&solved))))
     });
 
     let generic_eom = four_bar_eom(generic);

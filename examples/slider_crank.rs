@@ -316,6 +316,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     }
 
+    let mut trend = String::new();
+    for j in [0.1, 0.2, 0.4, 0.8] {
+        match simulate(j, torque)? {
+            Ok([_, c]) => trend += &format!(" {j} → {:.2} %;", 100.0 * c.delta),
+            Err(_) => trend += &format!(" {j} → stalls;"),
+        }
+    }
+    println!(
+        "fluctuation by flywheel inertia (kg·m²):{}",
+        trend.trim_end_matches(';')
+    );
+
     // Root search on the flywheel inertia (δ decreases with J): bracket by doubling, then
     // the Illinois method on ln J.
     // A stall counts as too much fluctuation.
@@ -364,7 +376,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!(
         "simulated: flywheel {flywheel:.4} kg·m² gives {:.3} % at ω_mean {:.1} rad/s \
-         ({evaluations} root-search runs); total at the crank {:.4} kg·m² \
+         (bracket, then {evaluations} Illinois steps); total at the crank {:.4} kg·m² \
          (+ mechanism mean I: {:.4})",
         100.0 * check.delta,
         check.mean,
