@@ -164,6 +164,31 @@ impl Configuration {
         }
     }
 
+    /// Checks that every angle, coefficient and origin of the bodies is finite (a solver
+    /// calls it before [`Self::mark_solved`], so that an overflow — a length of 1e300, say —
+    /// is an error, not a configuration of infinities).
+    ///
+    /// # Errors
+    /// [`Error::NonFinite`](crate::Error::NonFinite) naming the body (`t` and θ̇ are NaN:
+    /// no time is involved).
+    pub fn check_finite(&self, theta: f64) -> crate::Result<()> {
+        for b in &self.bodies {
+            let v = [b.angle, b.h, b.h_prime];
+            let p = [b.origin, b.origin_h, b.origin_h_prime];
+            if !(v.iter().all(|x| x.is_finite())
+                && p.iter().all(|x| x.x.is_finite() && x.y.is_finite()))
+            {
+                return Err(crate::Error::NonFinite {
+                    what: "kinematic coefficients",
+                    t: f64::NAN,
+                    theta,
+                    omega: f64::NAN,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Records that the configuration now holds the solution at `theta`.
     pub fn mark_solved(&mut self, theta: f64) {
         self.theta = theta;

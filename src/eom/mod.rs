@@ -135,7 +135,7 @@ impl<L: Linkage> GeneralisedEom<L> {
     ///
     /// # Errors
     /// The linkage's solve errors; [`Error::NonPositiveInertia`] where I ≤ 0 (a massless
-    /// mechanism); [`Error::NonFinite`] for a non-finite moment.
+    /// mechanism); [`Error::NonFinite`] for a non-finite I, C or M (an overflow).
     pub fn terms(
         &self,
         t: f64,
@@ -156,6 +156,14 @@ impl<L: Linkage> GeneralisedEom<L> {
         let (inertia, centripetal) = self.inertia_terms(config);
         if !(inertia > 0.0) {
             return Err(Error::NonPositiveInertia { theta, inertia });
+        }
+        if !(inertia.is_finite() && centripetal.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "generalised inertia",
+                t,
+                theta,
+                omega,
+            });
         }
         let moment = self.moment(t, omega, config);
         if !moment.is_finite() {

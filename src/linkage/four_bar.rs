@@ -267,6 +267,7 @@ impl Linkage for FourBar {
             origin: Vec2::new(self.r1, 0.0),
             ..Default::default()
         };
+        config.check_finite(theta)?;
         config.mark_solved(theta);
         Ok(())
     }

@@ -125,6 +125,7 @@ impl Linkage for SliderCrank {
             origin_h: Vec2::new(xh, 0.0),
             origin_h_prime: Vec2::new(xhh, 0.0),
         };
+        config.check_finite(theta)?;
         config.mark_solved(theta);
         Ok(())
     }

@@ -8,8 +8,11 @@ use crate::kinematics::Configuration;
 use crate::linkage::{Linkage, PlanarLinkage};
 use crate::math::{perp, Vec2};
 use crate::quadruped::{bodies, Leg, Machine};
-use crate::Result;
+use crate::{Error, Result};
 
+/// Most samples one walk stores (10⁷ ≈ 2 GB of [`WalkSample`]s): a guard against an
+/// output interval that would exhaust memory.
+const MAX_SAMPLES: f64 = 1e7;
 /// Where the drive torque acts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Drive {
@@ -319,11 +322,19 @@ impl Machine {
     /// support changes and the energy balance.
     ///
     /// # Errors
-    /// Invalid options; the linkage's and integrator's errors (a dead point, a step-size
+    /// Invalid options (among them an output interval that would store more than 10⁷
+    /// samples); the linkage's and integrator's errors (a dead point, a step-size
     /// underflow) with the time and state where they happened.
     pub fn walk(&self, options: &WalkOptions) -> Result<Walk> {
         non_negative(|| "walk: duration".into(), options.duration)?;
         crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
+        if options.duration / options.output_interval > MAX_SAMPLES {
+            return Err(Error::InvalidParameter {
+                item: "walk: output interval".into(),
+                value: options.output_interval,
+                reason: "stores more than 10⁷ samples over the duration; raise the interval",
+            });
+        }
         finite(|| "walk: theta0".into(), options.theta0)?;
         finite(|| "walk: omega0".into(), options.omega0)?;
         let support = self.support_leg(options.theta0)?;
