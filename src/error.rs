@@ -132,6 +132,29 @@ pub enum Error {
         /// The value of I(θ).
         inertia: f64,
     },
+    /// The joint reactions are not determined by the Newton–Euler equations at this pose:
+    /// the drive cannot move the mechanism there (a dead point for the chosen drive joint)
+    /// or the pairs constrain a body redundantly.
+    #[error("joint reactions undetermined at θ = {theta}: equation matrix condition measure {condition:e} exceeds {limit:e} (weakest row: body {body})")]
+    ReactionsUndetermined {
+        /// Input coordinate (rad or m).
+        theta: f64,
+        /// Ratio of largest to smallest LU pivot of the scaled equation matrix.
+        condition: f64,
+        /// The threshold that was exceeded.
+        limit: f64,
+        /// The body whose equation row met the smallest pivot.
+        body: usize,
+    },
+    /// A load gives only its generalised moment, not the forces it puts on each body, so
+    /// the joint reactions cannot be found (implement [`Load::wrenches`](crate::Load::wrenches)).
+    #[error("load {index} ({name}) does not provide body wrenches, needed for joint reactions")]
+    LoadWithoutWrenches {
+        /// Index of the load, in the order added.
+        index: usize,
+        /// Its [`Load::name`](crate::Load::name).
+        name: String,
+    },
     /// A model file could not be read.
     #[error("model file: {field}: {message}")]
     ModelFile {

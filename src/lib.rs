@@ -9,6 +9,7 @@ pub mod integrate;
 
 pub use error::{Error, Result};
 pub mod eom;
+pub mod forces;
 pub mod kinematics;
 pub mod linkage;
 mod math;
@@ -19,8 +20,9 @@ pub mod reference;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
-    PointForce, SpringDamper, Terms, Torque, TorqueLaw, TorsionSpringDamper,
+    PointForce, SpringDamper, Terms, Torque, TorqueLaw, TorsionSpringDamper, Wrench,
 };
+pub use forces::{ForceAnalysis, Reactions};
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
     Assembly, BodyId, FourBar, GrashofClass, InputRange, JointId, JointKind, Linkage,

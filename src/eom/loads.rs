@@ -23,6 +23,50 @@ pub struct LoadContext<'a> {
     pub masses: &'a [MassProperties],
 }
 
+/// A force and a couple on one body, as a load applies them: the force `force` (N, ground
+/// frame) acts through the world point `point` (m), and `moment` (N·m, counter-clockwise)
+/// is a pure couple. Its virtual power per unit input is F·h_p + M·h, with h_p the
+/// coefficient of the material point of the body at `point`.
+///
+/// # Example
+/// ```
+/// use linkdyn::{Vec2, Wrench};
+/// let weight = Wrench::force(1, Vec2::new(0.0, -9.81), Vec2::new(0.05, 0.0));
+/// assert_eq!(weight.moment, 0.0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Wrench {
+    /// The body it acts on.
+    pub body: usize,
+    /// Force, N, ground frame.
+    pub force: Vec2,
+    /// World point the force acts through, m.
+    pub point: Vec2,
+    /// Couple, N·m (counter-clockwise positive).
+    pub moment: f64,
+}
+
+impl Wrench {
+    /// A force `force` (N) through the world point `point` (m) on `body`.
+    pub fn force(body: usize, force: Vec2, point: Vec2) -> Self {
+        Self {
+            body,
+            force,
+            point,
+            moment: 0.0,
+        }
+    }
+
+    /// A pure couple `moment` (N·m) on `body`.
+    pub fn couple(body: usize, moment: f64) -> Self {
+        Self {
+            body,
+            moment,
+            ..Self::default()
+        }
+    }
+}
+
 /// A load on a mechanism, reduced to its generalised moment about the input.
 ///
 /// Implement [`Load::generalised`]; conservative loads also give [`Load::potential`], and
@@ -56,6 +100,16 @@ pub trait Load: fmt::Debug + Send + Sync {
 
     /// A short name for reports and CSV headers.
     fn name(&self) -> String;
+
+    /// The forces and couples the load applies to individual bodies, appended to `out`,
+    /// for joint-reaction analysis (`forces`). Returns `false` when the load is known only
+    /// through its generalised moment (the default, so existing loads keep compiling);
+    /// [`ForceAnalysis`](crate::forces::ForceAnalysis) then reports
+    /// [`Error::LoadWithoutWrenches`]. An implementation must be consistent with
+    /// [`Load::generalised`]: Σ F·h_p + M·h over its wrenches equals the generalised moment.
+    fn wrenches(&self, _ctx: &LoadContext<'_>, _out: &mut Vec<Wrench>) -> bool {
+        false
+    }
 
     /// Checks the body indices against the linkage's `body_count`.
     ///
@@ -186,6 +240,12 @@ impl Load for Torque {
     fn name(&self) -> String {
         format!("torque_{}_{}", self.on, self.reaction)
     }
+    fn wrenches(&self, ctx: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
+        let t = self.torque(ctx);
+        out.push(Wrench::couple(self.on, t));
+        out.push(Wrench::couple(self.reaction, -t));
+        true
+    }
     fn validate(&self, n: usize) -> Result<()> {
         check_body(self.on, n, "torque: body")?;
         check_body(self.reaction, n, "torque: reaction body")
@@ -245,6 +305,20 @@ impl Load for Gravity {
     fn name(&self) -> String {
         "gravity".into()
     }
+    fn wrenches(&self, ctx: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
+        for (i, (m, b)) in ctx
+            .masses
+            .iter()
+            .zip(ctx.config.bodies())
+            .enumerate()
+            .skip(1)
+        {
+            if m.mass != 0.0 {
+                out.push(Wrench::force(i, self.g * m.mass, b.point(m.cg).position));
+            }
+        }
+        true
+    }
 }
 
 /// A force F (N, ground frame, fixed direction) at a point of a body: M = F·h_g.
@@ -272,6 +346,11 @@ impl Load for PointForce {
     }
     fn name(&self) -> String {
         format!("force_{}", self.body)
+    }
+    fn wrenches(&self, ctx: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
+        let at = ctx.config.body(self.body).point(self.point).position;
+        out.push(Wrench::force(self.body, self.force, at));
+        true
     }
     fn validate(&self, n: usize) -> Result<()> {
         check_body(self.body, n, "point force: body")
@@ -335,11 +414,32 @@ impl SpringDamper {
     }
 }
 
+impl SpringDamper {
+    /// Tension k(L − L₀) + c·L̇ (N, positive pulling the ends together) at a state.
+    pub fn tension(&self, ctx: &LoadContext<'_>) -> f64 {
+        let (l, dl) = self.length(ctx.config);
+        self.stiffness * (l - self.free_length) + self.damping * dl * ctx.omega
+    }
+}
+
 impl Load for SpringDamper {
     fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
-        let (l, dl) = self.length(ctx.config);
-        let tension = self.stiffness * (l - self.free_length) + self.damping * dl * ctx.omega;
-        -tension * dl
+        let (_, dl) = self.length(ctx.config);
+        -self.tension(ctx) * dl
+    }
+    /// Tension·u on end a and −tension·u on end b, u the unit vector from a to b; nothing
+    /// when the ends coincide (the direction is undefined and the generalised moment is 0).
+    fn wrenches(&self, ctx: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
+        let pa = ctx.config.body(self.a.0).point(self.a.1).position;
+        let pb = ctx.config.body(self.b.0).point(self.b.1).position;
+        let d = pb - pa;
+        let l = d.norm();
+        if l > 0.0 {
+            let f = d * (self.tension(ctx) / l);
+            out.push(Wrench::force(self.a.0, f, pa));
+            out.push(Wrench::force(self.b.0, -f, pb));
+        }
+        true
     }
     fn non_conservative(&self, ctx: &LoadContext<'_>, _potential: bool) -> f64 {
         let (_, dl) = self.length(ctx.config);
@@ -374,13 +474,25 @@ pub struct TorsionSpringDamper {
     pub damping: f64,
 }
 
-impl Load for TorsionSpringDamper {
-    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+impl TorsionSpringDamper {
+    /// Torque on body b (N·m; −torque on body a) at a state.
+    pub fn torque(&self, ctx: &LoadContext<'_>) -> f64 {
         let (ba, bb) = (ctx.config.body(self.a), ctx.config.body(self.b));
         let rel_h = bb.h - ba.h;
-        let torque = -self.stiffness * (bb.angle - ba.angle - self.rest_angle)
-            - self.damping * rel_h * ctx.omega;
-        torque * rel_h
+        -self.stiffness * (bb.angle - ba.angle - self.rest_angle) - self.damping * rel_h * ctx.omega
+    }
+}
+
+impl Load for TorsionSpringDamper {
+    fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
+        let rel_h = ctx.config.body(self.b).h - ctx.config.body(self.a).h;
+        self.torque(ctx) * rel_h
+    }
+    fn wrenches(&self, ctx: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
+        let t = self.torque(ctx);
+        out.push(Wrench::couple(self.b, t));
+        out.push(Wrench::couple(self.a, -t));
+        true
     }
     fn non_conservative(&self, ctx: &LoadContext<'_>, _potential: bool) -> f64 {
         let rel_h = ctx.config.body(self.b).h - ctx.config.body(self.a).h;

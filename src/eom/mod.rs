@@ -7,6 +7,7 @@ mod mass;
 pub use impact::{cross_inertia, impact_speed};
 pub use loads::{
     Gravity, Load, LoadContext, PointForce, SpringDamper, Torque, TorqueLaw, TorsionSpringDamper,
+    Wrench,
 };
 pub use mass::MassProperties;
 

@@ -75,6 +75,13 @@ pub trait Linkage {
     fn joints(&self) -> Vec<JointView> {
         Vec::new()
     }
+
+    /// Index into [`joints`](Linkage::joints) of the input pair (θ = φ_b − φ_a of a
+    /// revolute pair, or the slide of a prismatic pair), where a drive acts by default;
+    /// `None` where the implementor does not show its joints.
+    fn input_joint(&self) -> Option<JointId> {
+        None
+    }
 }
 
 impl<L: Linkage + ?Sized> Linkage for &L {
@@ -92,5 +99,8 @@ impl<L: Linkage + ?Sized> Linkage for &L {
     }
     fn joints(&self) -> Vec<JointView> {
         (**self).joints()
+    }
+    fn input_joint(&self) -> Option<JointId> {
+        (**self).input_joint()
     }
 }

@@ -1231,4 +1231,19 @@ impl Linkage for PlanarLinkage {
             })
             .collect()
     }
+
+    fn input_joint(&self) -> Option<JointId> {
+        self.joints
+            .iter()
+            .position(|j| match (self.input, j.prismatic) {
+                (Input::Angle { a, b }, _) => {
+                    matches!(j.kind, JointKind::Revolute)
+                        && j.sides[0].body == a
+                        && j.sides[1].body == b
+                }
+                (Input::Slide { q }, Some((_, qi))) => qi == q,
+                (Input::Slide { .. }, None) => false,
+            })
+            .map(JointId)
+    }
 }

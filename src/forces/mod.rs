@@ -1,0 +1,552 @@
+//! Force analysis of any [`Linkage`] that shows its joints: the force every joint
+//! transmits, the drive effort for a prescribed motion (inverse dynamics) and the shaking
+//! force and moment on the frame.
+//!
+//! Body-by-body Newton–Euler (see `docs/theory.md`, *Force analysis*): for every moving
+//! body i, with a_gᵢ = h_gᵢθ̈ + h_gᵢ′θ̇² and αᵢ = hᵢθ̈ + hᵢ′θ̇²,
+//!
+//! ```text
+//! Σ F_joints + Σ F_loads = mᵢ a_gᵢ,    Σ (r − gᵢ) × F + Σ couples = Jᵢ αᵢ,
+//! ```
+//!
+//! with two unknowns per pair (a revolute pin's force vector; a guide's normal force and
+//! couple; a rolling contact's normal and tangential force) and one for the drive: 3(N − 1)
+//! equations for 2J + 1 unknowns, square exactly when the mobility is 1.
+
+mod reactions;
+
+pub use reactions::{GroundReaction, JointReaction, Reactions};
+
+use crate::eom::GeneralisedEom;
+use crate::error::{finite, Error};
+use crate::kinematics::Configuration;
+use crate::linkage::{JointId, JointKind, JointView, Linkage, Topology};
+use crate::math::{perp, rotate, Vec2};
+use crate::Result;
+use reactions::{cross, Column};
+
+/// Options of the force analysis. Defaults are stated per field.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceOptions {
+    /// Ratio of largest to smallest LU pivot of the scaled Newton–Euler matrix beyond which
+    /// the reactions are reported as undetermined, [`Error::ReactionsUndetermined`]; also
+    /// 1/(smallest |drive rate|) accepted by [`ForceAnalysis::inverse_dynamics`].
+    /// Default 1e9 (the position solver's dead-point threshold).
+    pub singular_ratio: f64,
+}
+
+impl Default for ForceOptions {
+    fn default() -> Self {
+        Self {
+            singular_ratio: 1e9,
+        }
+    }
+}
+
+/// Joint reactions and inverse dynamics of a [`GeneralisedEom`]: its linkage, mass
+/// properties and every load (gravity, torques and their reactions, point forces,
+/// springs and dampers), with a drive across one joint — by default the input joint.
+///
+/// # Example: the torque to turn a crank–rocker at constant speed
+/// ```
+/// use linkdyn::{reference, Assembly, GeneralisedEom, Gravity, Linkage, MassProperties, Vec2};
+/// use linkdyn::forces::ForceAnalysis;
+/// let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0)?;
+/// let bar = |m, l| MassProperties::uniform_bar(m, Vec2::zeros(), Vec2::new(l, 0.0));
+/// let masses = vec![MassProperties::massless(), bar(0.1, 0.03)?, bar(0.3, 0.09)?, bar(0.2, 0.07)?];
+/// let eom = GeneralisedEom::new(fb, masses)?.with_load(Gravity::down(9.81)?)?;
+/// let forces = ForceAnalysis::new(&eom)?;
+/// let mut cfg = eom.linkage().configuration();
+/// let r = forces.solve(0.0, 1.0, 30.0, 0.0, &mut cfg)?; // θ = 1 rad, θ̇ = 30 rad/s, θ̈ = 0
+/// let torque = forces.inverse_dynamics(0.0, 30.0, 0.0, &cfg)?;
+/// assert!((r.drive() - torque).abs() < 1e-9 * (1.0 + torque.abs()));
+/// let pin_b = r.joints()[1].magnitude(); // crank pin, N
+/// assert!(pin_b > 0.0);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct ForceAnalysis<'a, L> {
+    eom: &'a GeneralisedEom<L>,
+    joints: Vec<JointView>,
+    drive: usize,
+    scale: f64,
+    options: ForceOptions,
+}
+
+impl<'a, L: Linkage> ForceAnalysis<'a, L> {
+    /// The force analysis of `eom`, driven at its linkage's input joint.
+    ///
+    /// # Errors
+    /// [`Error::UnknownIndex`] when the linkage shows no joints or no input joint, or a
+    /// joint names a body that does not exist; [`Error::Mobility`] when its joints do not
+    /// make a single-DOF mechanism (the equations would not be square).
+    pub fn new(eom: &'a GeneralisedEom<L>) -> Result<Self> {
+        let linkage = eom.linkage();
+        let joints = linkage.joints();
+        let n = linkage.body_count();
+        if joints.is_empty() {
+            return Err(Error::UnknownIndex {
+                kind: "joint",
+                index: 0,
+                count: 0,
+                item: "ForceAnalysis::new (the linkage shows no joints)".into(),
+            });
+        }
+        let topology = Topology::new(n, joints.len(), 0);
+        topology.check_single_dof()?;
+        for (j, v) in joints.iter().enumerate() {
+            for body in [v.a, v.b] {
+                if body >= n {
+                    return Err(Error::UnknownIndex {
+                        kind: "body",
+                        index: body,
+                        count: n,
+                        item: format!("ForceAnalysis::new: joint {j}"),
+                    });
+                }
+            }
+        }
+        let drive = linkage.input_joint().ok_or_else(|| Error::UnknownIndex {
+            kind: "joint",
+            index: usize::MAX,
+            count: joints.len(),
+            item: "ForceAnalysis::new (the linkage names no input joint)".into(),
+        })?;
+        let scale = length_scale(&joints, n);
+        let fa = Self {
+            eom,
+            joints,
+            drive: 0,
+            scale,
+            options: ForceOptions::default(),
+        };
+        fa.with_drive(drive)
+    }
+
+    /// Moves the drive to joint `joint` (a revolute or prismatic pair), e.g. a motor on the
+    /// output shaft. Its effort is then the torque (force) across that joint.
+    ///
+    /// # Errors
+    /// [`Error::UnknownIndex`] for a joint that does not exist or a rolling pair.
+    pub fn with_drive(mut self, joint: JointId) -> Result<Self> {
+        match self.joints.get(joint.0).map(|j| j.kind) {
+            Some(JointKind::Revolute | JointKind::Prismatic { .. }) => {
+                self.drive = joint.0;
+                Ok(self)
+            }
+            Some(JointKind::Rolling { .. }) => Err(Error::UnknownIndex {
+                kind: "joint",
+                index: joint.0,
+                count: self.joints.len(),
+                item: "ForceAnalysis::with_drive (a rolling pair cannot carry the drive)".into(),
+            }),
+            None => Err(Error::UnknownIndex {
+                kind: "joint",
+                index: joint.0,
+                count: self.joints.len(),
+                item: "ForceAnalysis::with_drive".into(),
+            }),
+        }
+    }
+
+    /// Replaces the options.
+    pub fn with_options(mut self, options: ForceOptions) -> Self {
+        self.options = options;
+        self
+    }
+
+    /// The equation of motion analysed.
+    pub fn eom(&self) -> &'a GeneralisedEom<L> {
+        self.eom
+    }
+
+    /// The joint the drive acts across.
+    pub fn drive_joint(&self) -> JointId {
+        JointId(self.drive)
+    }
+
+    /// Length scale dividing the moment equations, m (mean distance between the joint
+    /// points of a body).
+    pub fn length_scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// The drive's rate per unit input at a solved configuration: h_b − h_a (rad per unit
+    /// input) for a revolute drive joint, ds/dθ (m per unit input) for a prismatic one;
+    /// exactly 1 when the drive is the input joint. The drive's generalised moment is its
+    /// effort times this rate.
+    pub fn drive_rate(&self, config: &Configuration) -> f64 {
+        let j = &self.joints[self.drive];
+        let (ba, bb) = (config.body(j.a), config.body(j.b));
+        match j.kind {
+            JointKind::Prismatic { direction } => {
+                let d = rotate(ba.angle, direction);
+                let pa = ba.point(j.point_a);
+                let pb = bb.point(j.point_b);
+                ba.h * perp(d).dot(&(pb.position - pa.position)) + d.dot(&(pb.h - pa.h))
+            }
+            _ => bb.h - ba.h,
+        }
+    }
+
+    /// Inverse dynamics from the generalised equation of motion: the drive effort that
+    /// gives the input acceleration `alpha` at rate `omega` with every load acting,
+    /// (I·θ̈ + C·θ̇² − M_loads)/rate (N·m, or N for a prismatic drive), `rate` being
+    /// [`Self::drive_rate`] (1 at the input joint).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-finite t, θ̇, θ̈ or an unsolved configuration;
+    /// [`Error::ReactionsUndetermined`] where the drive cannot move the mechanism
+    /// (|rate| < 1/`singular_ratio`); [`Error::NonFinite`] for a non-finite result.
+    pub fn inverse_dynamics(
+        &self,
+        t: f64,
+        omega: f64,
+        alpha: f64,
+        config: &Configuration,
+    ) -> Result<f64> {
+        self.check_state(t, omega, alpha, config)?;
+        let theta = config.theta();
+        let (i, c) = self.eom.inertia_terms(config);
+        let m = self.eom.moment(t, omega, config);
+        let rate = self.drive_rate(config);
+        if !(rate.abs() * self.options.singular_ratio >= 1.0) {
+            return Err(Error::ReactionsUndetermined {
+                theta,
+                condition: 1.0 / rate.abs(),
+                limit: self.options.singular_ratio,
+                body: self.joints[self.drive].b,
+            });
+        }
+        let effort = (i * alpha + c * omega * omega - m) / rate;
+        if !effort.is_finite() {
+            return Err(Error::NonFinite {
+                what: "inverse-dynamics drive effort",
+                t,
+                theta,
+                omega,
+            });
+        }
+        Ok(effort)
+    }
+
+    /// A workspace for [`Self::reactions_into`], sized for this linkage.
+    pub fn workspace(&self) -> Reactions {
+        Reactions::new(self.eom.linkage().body_count(), self.joints.len())
+    }
+
+    /// Solves the linkage at `theta` into `config`, then the reactions at (θ, θ̇ = `omega`,
+    /// θ̈ = `alpha`) and time `t` (s).
+    ///
+    /// # Errors
+    /// The linkage's solve errors, then as [`Self::reactions_into`].
+    pub fn solve(
+        &self,
+        t: f64,
+        theta: f64,
+        omega: f64,
+        alpha: f64,
+        config: &mut Configuration,
+    ) -> Result<Reactions> {
+        self.eom.linkage().solve(theta, config)?;
+        self.reactions(t, omega, alpha, config)
+    }
+
+    /// The reactions at an already solved configuration, in a new [`Reactions`].
+    ///
+    /// # Errors
+    /// As [`Self::reactions_into`].
+    pub fn reactions(
+        &self,
+        t: f64,
+        omega: f64,
+        alpha: f64,
+        config: &Configuration,
+    ) -> Result<Reactions> {
+        let mut out = self.workspace();
+        self.reactions_into(t, omega, alpha, config, &mut out)?;
+        Ok(out)
+    }
+
+    /// Joint reactions, drive effort and shaking force at the solved `config` with input
+    /// rate `omega` (rad/s or m/s), input acceleration `alpha` (rad/s² or m/s²) and time
+    /// `t` (s), into `out` (allocation-free once `out` has been used).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-finite t, θ̇, θ̈, or a configuration that is
+    /// not solved or belongs to another linkage; [`Error::LoadWithoutWrenches`] for a load
+    /// known only by its generalised moment; [`Error::ReactionsUndetermined`] where the
+    /// Newton–Euler matrix is singular (the drive joint at a dead point);
+    /// [`Error::NonFinite`] for a non-finite reaction.
+    pub fn reactions_into(
+        &self,
+        t: f64,
+        omega: f64,
+        alpha: f64,
+        config: &Configuration,
+        out: &mut Reactions,
+    ) -> Result<()> {
+        self.check_state(t, omega, alpha, config)?;
+        let nb = self.eom.linkage().body_count();
+        if out.joints.len() != self.joints.len() || out.scratch.cg.len() != nb {
+            *out = self.workspace();
+        }
+        let theta = config.theta();
+        let inv_l = 1.0 / self.scale;
+        let masses = self.eom.masses();
+        let s = &mut out.scratch;
+        s.lu.clear();
+        let w2 = omega * omega;
+        // Right-hand side: inertia terms, then minus the loads' wrenches.
+        for (i, (b, m)) in config.bodies().iter().zip(masses).enumerate().skip(1) {
+            let p = b.point(m.cg);
+            s.cg[i] = p.position;
+            let a = p.h * alpha + p.h_prime * w2;
+            let r = 3 * (i - 1);
+            s.rhs[r] = m.mass * a.x;
+            s.rhs[r + 1] = m.mass * a.y;
+            s.rhs[r + 2] = m.inertia * (b.h * alpha + b.h_prime * w2) * inv_l;
+        }
+        s.cg[0] = Vec2::zeros();
+        s.wrenches.clear();
+        let ctx = self.eom.context(t, omega, config);
+        for (k, load) in self.eom.loads().iter().enumerate() {
+            if !load.wrenches(&ctx, &mut s.wrenches) {
+                return Err(Error::LoadWithoutWrenches {
+                    index: k,
+                    name: load.name(),
+                });
+            }
+        }
+        let (mut f_frame, mut m_frame) = (Vec2::zeros(), 0.0);
+        for w in &s.wrenches {
+            if w.body == 0 {
+                f_frame += w.force;
+                m_frame += cross(w.point, w.force) + w.moment;
+            } else {
+                let r = 3 * (w.body - 1);
+                s.rhs[r] -= w.force.x;
+                s.rhs[r + 1] -= w.force.y;
+                s.rhs[r + 2] -= (cross(w.point - s.cg[w.body], w.force) + w.moment) * inv_l;
+            }
+        }
+        // Matrix: two columns per joint (force on a, minus on b), one for the drive.
+        for (j, v) in self.joints.iter().enumerate() {
+            let (ba, bb) = (config.body(v.a), config.body(v.b));
+            let (cols, frame_angle, point) = match v.kind {
+                JointKind::Revolute => {
+                    let at = ba.point(v.point_a).position;
+                    (
+                        [
+                            Column::Force {
+                                along: Vec2::new(1.0, 0.0),
+                                at,
+                            },
+                            Column::Force {
+                                along: Vec2::new(0.0, 1.0),
+                                at,
+                            },
+                        ],
+                        ba.angle,
+                        at,
+                    )
+                }
+                JointKind::Prismatic { direction } => {
+                    let d = rotate(ba.angle, direction);
+                    let at = bb.point(v.point_b).position;
+                    (
+                        [Column::Force { along: perp(d), at }, Column::Couple],
+                        d.y.atan2(d.x),
+                        at,
+                    )
+                }
+                JointKind::Rolling {
+                    direction, radius, ..
+                } => {
+                    let d = rotate(ba.angle, direction);
+                    let at = bb.point(v.point_b).position - perp(d) * radius;
+                    (
+                        [
+                            Column::Force { along: d, at },
+                            Column::Force { along: perp(d), at },
+                        ],
+                        d.y.atan2(d.x),
+                        at,
+                    )
+                }
+            };
+            s.columns[j] = cols;
+            let rj = &mut out.joints[j];
+            rj.a = v.a;
+            rj.b = v.b;
+            rj.kind = v.kind;
+            rj.point = point;
+            rj.frame_angle = frame_angle;
+            for (c, col) in cols.iter().enumerate() {
+                let k = 2 * j + c;
+                for (body, sign) in [(v.a, 1.0), (v.b, -1.0)] {
+                    add_column(&mut s.lu, body, k, col, sign, &s.cg, inv_l);
+                }
+            }
+        }
+        let dv = &self.joints[self.drive];
+        let drive_col = match dv.kind {
+            JointKind::Prismatic { direction } => Column::Force {
+                along: rotate(config.body(dv.a).angle, direction),
+                at: config.body(dv.b).point(dv.point_b).position,
+            },
+            _ => Column::Couple,
+        };
+        let kd = 2 * self.joints.len();
+        for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
+            add_column(&mut s.lu, body, kd, &drive_col, sign, &s.cg, inv_l);
+        }
+        let piv = s.lu.factor();
+        if !(piv.ratio <= self.options.singular_ratio) {
+            return Err(Error::ReactionsUndetermined {
+                theta,
+                condition: piv.ratio,
+                limit: self.options.singular_ratio,
+                body: piv.weakest_row / 3 + 1,
+            });
+        }
+        s.lu.solve(&mut s.rhs, &mut s.tmp);
+        let x = &s.rhs;
+        // Unpack: forces on a, the drive, and what the frame receives.
+        for (j, cols) in s.columns.iter().enumerate() {
+            let rj = &mut out.joints[j];
+            let (mut f, mut m) = (Vec2::zeros(), 0.0);
+            for (c, col) in cols.iter().enumerate() {
+                match col {
+                    Column::Force { along, .. } => f += along * x[2 * j + c],
+                    Column::Couple => m += x[2 * j + c] * self.scale,
+                }
+            }
+            rj.force = f;
+            rj.moment = m;
+            rj.local = rotate(-rj.frame_angle, f);
+            let sign = if rj.a == 0 {
+                1.0
+            } else if rj.b == 0 {
+                -1.0
+            } else {
+                0.0
+            };
+            f_frame += f * sign;
+            m_frame += (cross(rj.point, f) + m) * sign;
+        }
+        let effort = match drive_col {
+            Column::Couple => x[kd] * self.scale,
+            Column::Force { .. } => x[kd],
+        };
+        for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
+            if body == 0 {
+                match drive_col {
+                    Column::Couple => m_frame += sign * effort,
+                    Column::Force { along, at } => {
+                        f_frame += along * (sign * effort);
+                        m_frame += sign * effort * cross(at, along);
+                    }
+                }
+            }
+        }
+        let finite_all = out
+            .joints
+            .iter()
+            .all(|r| r.force.x.is_finite() && r.force.y.is_finite() && r.moment.is_finite())
+            && effort.is_finite();
+        if !finite_all {
+            return Err(Error::NonFinite {
+                what: "joint reaction",
+                t,
+                theta,
+                omega,
+            });
+        }
+        out.theta = theta;
+        out.omega = omega;
+        out.alpha = alpha;
+        out.drive_joint = self.drive;
+        out.drive = effort;
+        out.shaking_force = f_frame;
+        out.shaking_moment = m_frame;
+        Ok(())
+    }
+
+    fn check_state(&self, t: f64, omega: f64, alpha: f64, config: &Configuration) -> Result<()> {
+        finite(|| "force analysis: time t".into(), t)?;
+        finite(|| "force analysis: input rate θ̇".into(), omega)?;
+        finite(|| "force analysis: input acceleration θ̈".into(), alpha)?;
+        let linkage = self.eom.linkage();
+        if config.bodies().len() != linkage.body_count()
+            || config.coordinates().len() != linkage.coordinate_count()
+        {
+            return Err(Error::UnknownIndex {
+                kind: "body",
+                index: config.bodies().len(),
+                count: linkage.body_count(),
+                item: "force analysis (configuration made for another linkage)".into(),
+            });
+        }
+        if !config.is_solved() {
+            return Err(Error::InvalidParameter {
+                item: "force analysis: configuration".into(),
+                value: config.theta(),
+                reason: "not solved (solve the linkage at θ first)",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Adds column `k` (a unit force along a direction through a point, or a unit couple
+/// scaled by the length scale) with `sign` to the three rows of `body` (none for the
+/// ground).
+fn add_column(
+    lu: &mut crate::math::DenseLu,
+    body: usize,
+    k: usize,
+    col: &Column,
+    sign: f64,
+    cg: &[Vec2],
+    inv_l: f64,
+) {
+    if body == 0 {
+        return;
+    }
+    let r = 3 * (body - 1);
+    match col {
+        Column::Force { along, at } => {
+            lu.add(r, k, sign * along.x);
+            lu.add(r + 1, k, sign * along.y);
+            lu.add(r + 2, k, sign * cross(at - cg[body], *along) * inv_l);
+        }
+        Column::Couple => lu.add(r + 2, k, sign),
+    }
+}
+
+/// Mean non-zero distance between the joint points of one body, m (1 if there is none).
+fn length_scale(joints: &[JointView], bodies: usize) -> f64 {
+    let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); bodies];
+    for v in joints {
+        pts[v.a].push(v.point_a);
+        pts[v.b].push(v.point_b);
+    }
+    let (mut sum, mut n) = (0.0, 0usize);
+    for list in &pts {
+        for (i, p) in list.iter().enumerate() {
+            for q in &list[i + 1..] {
+                let d = (p - q).norm();
+                if d > 0.0 {
+                    sum += d;
+                    n += 1;
+                }
+            }
+        }
+    }
+    if n > 0 && sum.is_finite() {
+        sum / n as f64
+    } else {
+        1.0
+    }
+}
