@@ -256,6 +256,7 @@ fn four_bar_matches_nortons_matrix_method() {
         // Joint frame of the crank pin: body a (the crank) axes.
         let local = rotate(-ang(1), f32_);
         assert!((j[1].local - local).norm() < tol);
+        assert!((j[1].frame_angle - ang(1)).abs() < 1e-12);
     }
 }
 
@@ -353,6 +354,7 @@ fn slider_crank_matches_nortons_matrix_method() {
             "θ {theta}: guide"
         );
         assert!((j[3].local - Vec2::new(0.0, -f14y)).norm() < tol);
+        assert_eq!(j[3].frame_angle, 0.0);
         assert!(
             j[3].moment.abs() < tol * 0.01,
             "guide couple {}",

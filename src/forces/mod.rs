@@ -13,6 +13,7 @@
 //! couple; a rolling contact's normal and tangential force) and one for the drive: 3(N − 1)
 //! equations for 2J + 1 unknowns, square exactly when the mobility is 1.
 
+mod elimination;
 mod reactions;
 
 pub use reactions::{GroundReaction, JointReaction, Reactions};
@@ -21,7 +22,7 @@ use crate::eom::GeneralisedEom;
 use crate::error::{finite, Error};
 use crate::kinematics::Configuration;
 use crate::linkage::{JointId, JointKind, JointView, Linkage, Topology};
-use crate::math::{perp, rotate, Vec2};
+use crate::math::{perp, rotate, rotate_sc, Vec2};
 use crate::Result;
 use reactions::{cross, Column};
 
@@ -71,6 +72,8 @@ pub struct ForceAnalysis<'a, L> {
     drive: usize,
     scale: f64,
     options: ForceOptions,
+    /// Angle of each joint frame from body a's x axis, rad.
+    frame_offsets: Vec<f64>,
 }
 
 impl<'a, L: Linkage> ForceAnalysis<'a, L> {
@@ -113,7 +116,17 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
             item: "ForceAnalysis::new (the linkage names no input joint)".into(),
         })?;
         let scale = length_scale(&joints, n);
+        let frame_offsets = joints
+            .iter()
+            .map(|v| match v.kind {
+                JointKind::Revolute => 0.0,
+                JointKind::Prismatic { direction } | JointKind::Rolling { direction, .. } => {
+                    direction.y.atan2(direction.x)
+                }
+            })
+            .collect();
         let fa = Self {
+            frame_offsets,
             eom,
             joints,
             drive: 0,
@@ -298,10 +311,17 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         s.lu.clear();
         let w2 = omega * omega;
         // Right-hand side: inertia terms, then minus the loads' wrenches.
+        for (i, b) in config.bodies().iter().enumerate() {
+            s.sc[i] = b.angle.sin_cos();
+        }
         for (i, (b, m)) in config.bodies().iter().zip(masses).enumerate().skip(1) {
-            let p = b.point(m.cg);
-            s.cg[i] = p.position;
-            let a = p.h * alpha + p.h_prime * w2;
+            // The centre of gravity's r, h_g, h_g′ with the body's (sin φ, cos φ) reused.
+            let arm = rotate_sc(s.sc[i], m.cg);
+            let arm_perp = perp(arm);
+            s.cg[i] = b.origin + arm;
+            let h_g = b.origin_h + arm_perp * b.h;
+            let h_g_prime = b.origin_h_prime + arm_perp * b.h_prime - arm * (b.h * b.h);
+            let a = h_g * alpha + h_g_prime * w2;
             let r = 3 * (i - 1);
             s.rhs[r] = m.mass * a.x;
             s.rhs[r + 1] = m.mass * a.y;
@@ -333,9 +353,10 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         // Matrix: two columns per joint (force on a, minus on b), one for the drive.
         for (j, v) in self.joints.iter().enumerate() {
             let (ba, bb) = (config.body(v.a), config.body(v.b));
-            let (cols, frame_angle, point) = match v.kind {
+            let (sa, sb) = (s.sc[v.a], s.sc[v.b]);
+            let (cols, axis, point) = match v.kind {
                 JointKind::Revolute => {
-                    let at = ba.point(v.point_a).position;
+                    let at = ba.origin + rotate_sc(sa, v.point_a);
                     (
                         [
                             Column::Force {
@@ -347,41 +368,42 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
                                 at,
                             },
                         ],
-                        ba.angle,
+                        Vec2::new(sa.1, sa.0),
                         at,
                     )
                 }
                 JointKind::Prismatic { direction } => {
-                    let d = rotate(ba.angle, direction);
-                    let at = bb.point(v.point_b).position;
+                    let d = rotate_sc(sa, direction);
+                    let at = bb.origin + rotate_sc(sb, v.point_b);
                     (
                         [Column::Force { along: perp(d), at }, Column::Couple],
-                        d.y.atan2(d.x),
+                        d,
                         at,
                     )
                 }
                 JointKind::Rolling {
                     direction, radius, ..
                 } => {
-                    let d = rotate(ba.angle, direction);
-                    let at = bb.point(v.point_b).position - perp(d) * radius;
+                    let d = rotate_sc(sa, direction);
+                    let at = bb.origin + rotate_sc(sb, v.point_b) - perp(d) * radius;
                     (
                         [
                             Column::Force { along: d, at },
                             Column::Force { along: perp(d), at },
                         ],
-                        d.y.atan2(d.x),
+                        d,
                         at,
                     )
                 }
             };
             s.columns[j] = cols;
+            s.axes[j] = axis;
             let rj = &mut out.joints[j];
             rj.a = v.a;
             rj.b = v.b;
             rj.kind = v.kind;
             rj.point = point;
-            rj.frame_angle = frame_angle;
+            rj.frame_angle = ba.angle + self.frame_offsets[j];
             for (c, col) in cols.iter().enumerate() {
                 let k = 2 * j + c;
                 for (body, sign) in [(v.a, 1.0), (v.b, -1.0)] {
@@ -401,7 +423,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
             add_column(&mut s.lu, body, kd, &drive_col, sign, &s.cg, inv_l);
         }
-        let piv = s.lu.factor();
+        let piv = s.lu.factor_solve(&mut s.rhs);
         if !(piv.ratio <= self.options.singular_ratio) {
             return Err(Error::ReactionsUndetermined {
                 theta,
@@ -410,7 +432,6 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
                 body: piv.weakest_row / 3 + 1,
             });
         }
-        s.lu.solve(&mut s.rhs, &mut s.tmp);
         let x = &s.rhs;
         // Unpack: forces on a, the drive, and what the frame receives.
         for (j, cols) in s.columns.iter().enumerate() {
@@ -424,7 +445,9 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
             }
             rj.force = f;
             rj.moment = m;
-            rj.local = rotate(-rj.frame_angle, f);
+            let axis = s.axes[j];
+            rj.local = Vec2::new(f.dot(&axis), f.dot(&perp(axis)));
+
             let sign = if rj.a == 0 {
                 1.0
             } else if rj.b == 0 {
@@ -503,7 +526,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
 /// scaled by the length scale) with `sign` to the three rows of `body` (none for the
 /// ground).
 fn add_column(
-    lu: &mut crate::math::DenseLu,
+    lu: &mut elimination::Elimination,
     body: usize,
     k: usize,
     col: &Column,

@@ -1,9 +1,10 @@
 //! The results of a force analysis: one reaction per joint, the drive effort and the
 //! shaking force and moment on the frame.
 
+use super::elimination::Elimination;
 use crate::eom::Wrench;
 use crate::linkage::{JointId, JointKind};
-use crate::math::{DenseLu, Vec2};
+use crate::math::Vec2;
 
 /// The force one joint transmits, at one state.
 ///
@@ -32,8 +33,9 @@ pub struct JointReaction {
     pub point: Vec2,
     /// Force on body a from body b, N, ground frame.
     pub force: Vec2,
-    /// Angle of the joint frame's x axis from the ground x axis, rad: φ_a for a revolute
-    /// pair, the guide or line direction for a prismatic or rolling pair.
+    /// Angle of the joint frame's x axis from the ground x axis, rad (not wrapped): φ_a for
+    /// a revolute pair, φ_a plus the guide's or line's angle in body a for a prismatic or
+    /// rolling pair.
     pub frame_angle: f64,
     /// `force` in the joint frame, N.
     pub local: Vec2,
@@ -89,10 +91,11 @@ pub struct Reactions {
 
 #[derive(Debug, Clone)]
 pub(crate) struct Scratch {
-    pub(crate) lu: DenseLu,
+    pub(crate) lu: Elimination,
     pub(crate) rhs: Vec<f64>,
-    pub(crate) tmp: Vec<f64>,
     pub(crate) cg: Vec<Vec2>,
+    pub(crate) sc: Vec<(f64, f64)>,
+    pub(crate) axes: Vec<Vec2>,
     pub(crate) columns: Vec<[Column; 2]>,
     pub(crate) wrenches: Vec<Wrench>,
 }
@@ -120,10 +123,11 @@ impl Reactions {
             shaking_force: Vec2::zeros(),
             shaking_moment: 0.0,
             scratch: Scratch {
-                lu: DenseLu::new(n),
+                lu: Elimination::new(n),
                 rhs: vec![0.0; n],
-                tmp: vec![0.0; n],
                 cg: vec![Vec2::zeros(); bodies],
+                sc: vec![(0.0, 1.0); bodies],
+                axes: vec![Vec2::new(1.0, 0.0); joints],
                 columns: vec![[Column::Couple; 2]; joints],
                 wrenches: Vec::with_capacity(4 * bodies),
             },
