@@ -795,6 +795,26 @@ fn bad_state_and_unknown_loads_are_typed_errors() {
             name: "opaque".into()
         }
     );
+    // A load that turns NaN is reported, not passed on.
+    let nan = crank_rocker_eom([Vec2::zeros(); 3], [0.1, 0.3, 0.2], [1e-5, 2e-4, 1e-4])
+        .with_load(
+            Torque::new(
+                1,
+                0,
+                TorqueLaw::Custom(std::sync::Arc::new(|_, _, _| f64::NAN)),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+    let fnan = ForceAnalysis::new(&nan).unwrap();
+    assert!(matches!(
+        fnan.reactions(0.0, 1.0, 0.0, &cfg),
+        Err(Error::NonFinite { .. })
+    ));
+    assert!(matches!(
+        fnan.inverse_dynamics(0.0, 1.0, 0.0, &cfg),
+        Err(Error::NonFinite { .. })
+    ));
     // Inverse dynamics needs only the generalised moment, so it still works.
     assert!(fo
         .inverse_dynamics(0.0, 1.0, 0.0, &cfg)
@@ -826,4 +846,77 @@ fn reactions_into_reuses_its_workspace() {
     assert_eq!(fresh.drive(), r.drive());
     assert_eq!(r.joints().len(), 10);
     assert_eq!(r.ground_reactions().count(), 3); // crank bearing a and hip pivot d (two pairs)
+}
+
+#[test]
+fn slider_input_gets_a_driving_force_along_its_guide() {
+    // The slider-crank driven from its slider (a compressor run backwards): input = the
+    // slide x of the piston pin along the guide, m; the effort is a force, N.
+    let (rc, rl, off) = (0.04, 0.15, 0.01);
+    let closed = SliderCrank::new(rc, rl, off, Assembly::Open).unwrap();
+    let c0 = closed.solve_new(1.0).unwrap();
+    let mut b = PlanarBuilder::new();
+    let crank = b.body("crank", 1.0);
+    let rod = b.body("rod", c0.body(2).angle);
+    let slider = b.body("slider", 0.0);
+    let g = BodyId::GROUND;
+    b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+    b.revolute(crank, Vec2::new(rc, 0.0), rod, Vec2::zeros());
+    b.revolute(rod, Vec2::new(rl, 0.0), slider, Vec2::zeros());
+    let x0 = c0.body(3).origin.x;
+    let guide = b.prismatic(
+        g,
+        Vec2::new(0.0, off),
+        Vec2::new(1.0, 0.0),
+        slider,
+        Vec2::zeros(),
+        x0,
+    );
+    b.input(guide, x0);
+    let linkage = b.build().unwrap();
+    assert_eq!(linkage.input_joint(), Some(guide));
+    let eom = loaded(linkage, 0.9);
+    let fa = ForceAnalysis::new(&eom).unwrap();
+    assert_eq!(fa.drive_joint(), guide);
+    let mut cfg = eom.linkage().configuration();
+    for k in 0..15 {
+        let (x, v, a) = (
+            x0 - 0.002 * k as f64,
+            0.5 - 0.1 * k as f64,
+            3.0 * k as f64 - 20.0,
+        );
+        let r = fa.solve(0.0, x, v, a, &mut cfg).unwrap();
+        assert!((fa.drive_rate(&cfg) - 1.0).abs() < 1e-12);
+        let force = fa.inverse_dynamics(0.0, v, a, &cfg).unwrap();
+        assert!(
+            (r.drive() - force).abs() < 1e-9 * (1.0 + force.abs()),
+            "x {x}"
+        );
+        let (fe, me) = imbalance(&eom, 0.0, v, a, &cfg, &r);
+        assert!(fe < 1e-11 && me < 1e-12, "x {x}: {fe:e} N, {me:e} N·m");
+        let (p, scale) = joint_power(&eom, v, &cfg, &r);
+        assert!(p.abs() <= 1e-12 * scale + 1e-15, "x {x}: joint power {p:e}");
+        let dt = 1e-5;
+        let mut c2 = cfg.clone();
+        let de = (kinetic(&eom, &mut c2, x, v, a, dt) - kinetic(&eom, &mut c2, x, v, a, -dt))
+            / (2.0 * dt);
+        let mut loads = Vec::new();
+        let ctx = eom.context(0.0, v, &cfg);
+        for l in eom.loads() {
+            l.wrenches(&ctx, &mut loads);
+        }
+        let p_loads: f64 = loads
+            .iter()
+            .map(|w| {
+                (w.force.dot(&point_h(&cfg, w.body, w.point)) + w.moment * cfg.body(w.body).h) * v
+            })
+            .sum();
+        let size = de.abs().max(p_loads.abs()).max(1e-6);
+        assert!(
+            (force * v - (de - p_loads)).abs() < 1e-6 * size,
+            "x {x}: F ẋ = {}, dE/dt − P = {}",
+            force * v,
+            de - p_loads
+        );
+    }
 }

@@ -19,7 +19,7 @@ mod reactions;
 pub use reactions::{GroundReaction, JointReaction, Reactions};
 
 use crate::eom::GeneralisedEom;
-use crate::error::{finite, Error};
+use crate::error::{finite, positive, Error};
 use crate::kinematics::Configuration;
 use crate::linkage::{JointId, JointKind, JointView, Linkage, Topology};
 use crate::math::{perp, rotate, rotate_sc, Vec2};
@@ -85,7 +85,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
     /// make a single-DOF mechanism (the equations would not be square).
     pub fn new(eom: &'a GeneralisedEom<L>) -> Result<Self> {
         let linkage = eom.linkage();
-        let joints = linkage.joints();
+        let mut joints = linkage.joints();
         let n = linkage.body_count();
         if joints.is_empty() {
             return Err(Error::UnknownIndex {
@@ -97,7 +97,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         }
         let topology = Topology::new(n, joints.len(), 0);
         topology.check_single_dof()?;
-        for (j, v) in joints.iter().enumerate() {
+        for (j, v) in joints.iter_mut().enumerate() {
             for body in [v.a, v.b] {
                 if body >= n {
                     return Err(Error::UnknownIndex {
@@ -107,6 +107,17 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
                         item: format!("ForceAnalysis::new: joint {j}"),
                     });
                 }
+            }
+            // Unit guide and line directions, whatever the implementor shows.
+            if let JointKind::Prismatic { direction } | JointKind::Rolling { direction, .. } =
+                &mut v.kind
+            {
+                let norm = direction.norm();
+                positive(
+                    || format!("ForceAnalysis::new: joint {j} direction length"),
+                    norm,
+                )?;
+                *direction /= norm;
             }
         }
         let drive = linkage.input_joint().ok_or_else(|| Error::UnknownIndex {
@@ -477,7 +488,10 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
             .joints
             .iter()
             .all(|r| r.force.x.is_finite() && r.force.y.is_finite() && r.moment.is_finite())
-            && effort.is_finite();
+            && effort.is_finite()
+            && f_frame.x.is_finite()
+            && f_frame.y.is_finite()
+            && m_frame.is_finite();
         if !finite_all {
             return Err(Error::NonFinite {
                 what: "joint reaction",
