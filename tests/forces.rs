@@ -741,8 +741,36 @@ fn bad_state_and_unknown_loads_are_typed_errors() {
             "opaque".into()
         }
     }
+    #[derive(Debug)]
+    struct Stray;
+    impl Load for Stray {
+        fn generalised(&self, _: &LoadContext<'_>) -> f64 {
+            0.0
+        }
+        fn name(&self) -> String {
+            "stray".into()
+        }
+        fn wrenches(&self, _: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
+            out.push(Wrench::couple(7, 1.0));
+            true
+        }
+    }
     let eom = crank_rocker_eom([Vec2::zeros(); 3], [0.1, 0.3, 0.2], [1e-5, 2e-4, 1e-4]);
     let fa = ForceAnalysis::new(&eom).unwrap();
+    let stray = crank_rocker_eom([Vec2::zeros(); 3], [0.1, 0.3, 0.2], [1e-5, 2e-4, 1e-4])
+        .with_load(Stray)
+        .unwrap();
+    let cfg_s = stray.linkage().solve_new(0.2).unwrap();
+    assert!(matches!(
+        ForceAnalysis::new(&stray)
+            .unwrap()
+            .reactions(0.0, 1.0, 0.0, &cfg_s),
+        Err(Error::UnknownIndex {
+            index: 7,
+            count: 4,
+            ..
+        })
+    ));
     let unsolved = eom.linkage().configuration();
     assert!(matches!(
         fa.reactions(0.0, 1.0, 0.0, &unsolved),

@@ -299,7 +299,8 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite t, θ̇, θ̈, or a configuration that is
     /// not solved or belongs to another linkage; [`Error::LoadWithoutWrenches`] for a load
-    /// known only by its generalised moment; [`Error::ReactionsUndetermined`] where the
+    /// known only by its generalised moment; [`Error::UnknownIndex`] for a load wrench on a
+    /// body that does not exist; [`Error::ReactionsUndetermined`] where the
     /// Newton–Euler matrix is singular (the drive joint at a dead point);
     /// [`Error::NonFinite`] for a non-finite reaction.
     pub fn reactions_into(
@@ -342,10 +343,19 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         s.wrenches.clear();
         let ctx = self.eom.context(t, omega, config);
         for (k, load) in self.eom.loads().iter().enumerate() {
+            let first = s.wrenches.len();
             if !load.wrenches(&ctx, &mut s.wrenches) {
                 return Err(Error::LoadWithoutWrenches {
                     index: k,
                     name: load.name(),
+                });
+            }
+            if let Some(w) = s.wrenches[first..].iter().find(|w| w.body >= nb) {
+                return Err(Error::UnknownIndex {
+                    kind: "body",
+                    index: w.body,
+                    count: nb,
+                    item: format!("force analysis: a wrench of load {k} ({})", load.name()),
                 });
             }
         }
