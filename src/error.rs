@@ -155,6 +155,35 @@ pub enum Error {
         /// Its [`Load::name`](crate::Load::name).
         name: String,
     },
+    /// A load cannot be tabulated: it does not say how its generalised moment splits into
+    /// a potential and a position factor ([`Load::tabulation`](crate::Load::tabulation)).
+    #[error("load {index} ({name}) cannot be tabulated (Load::tabulation is None)")]
+    LoadNotTabulated {
+        /// Index of the load, in the order added.
+        index: usize,
+        /// Its [`Load::name`](crate::Load::name).
+        name: String,
+    },
+    /// An input coordinate outside a bounded table's interval.
+    #[error("θ = {theta} is outside the table [{start}, {end}]")]
+    OutsideTable {
+        /// The input coordinate asked for (rad or m).
+        theta: f64,
+        /// Start of the table (rad or m).
+        start: f64,
+        /// End of the table (rad or m).
+        end: f64,
+    },
+    /// A table's automatic refinement did not reach its error target.
+    #[error("table error {achieved:e} above the target {tolerance:e} at {intervals} intervals")]
+    TableTolerance {
+        /// The target relative error.
+        tolerance: f64,
+        /// The largest relative error reached.
+        achieved: f64,
+        /// Intervals of the finest table tried.
+        intervals: usize,
+    },
     /// A model file could not be read.
     #[error("model file: {field}: {message}")]
     ModelFile {

@@ -111,6 +111,27 @@ pub trait Load: fmt::Debug + Send + Sync {
         false
     }
 
+    /// How a [`TabulatedEom`](crate::eom::TabulatedEom) may sample this load; `None` (the
+    /// default) means it cannot, and building a table reports [`Error::LoadNotTabulated`].
+    fn tabulation(&self) -> Option<Tabulation> {
+        None
+    }
+
+    /// For a [`Tabulation::Factor`] load: the position factor f(θ) and its derivative
+    /// f′(θ) = df/dθ at a solved configuration (f in the load's own units, for example
+    /// h_on − h_reaction of a torque). Default (0, 0).
+    fn position_factor(&self, _ctx: &LoadContext<'_>) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+
+    /// For a [`Tabulation::Factor`] load: its non-conservative generalised moment (N·m)
+    /// from the factor f = f(θ) at time t (s), input θ (rad) and rate θ̇ (rad/s), evaluated
+    /// at run time. It must equal [`Load::non_conservative`] at the configuration where f
+    /// was taken. Default 0.
+    fn moment_from_factor(&self, _t: f64, _theta: f64, _omega: f64, _factor: f64) -> f64 {
+        0.0
+    }
+
     /// Checks the body indices against the linkage's `body_count`.
     ///
     /// # Errors
@@ -131,6 +152,20 @@ fn check_body(body: usize, count: usize, item: &str) -> Result<()> {
             item: item.into(),
         })
     }
+}
+
+/// How a load's generalised moment splits for a tabulated equation of motion: the
+/// potential V(θ) (J) is tabulated with V′ = −M_conservative, and what is left is a
+/// run-time law of at most one tabulated position factor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tabulation {
+    /// The whole generalised moment is −dV/dθ of [`Load::potential`] (gravity, a fixed
+    /// force, an undamped spring): nothing is evaluated at run time.
+    Conservative,
+    /// M = −dV/dθ (when the load has a potential) + [`Load::moment_from_factor`] of the
+    /// factor f(θ) of [`Load::position_factor`] (a torque: T(t, θ, θ̇)·(h_on − h_reaction);
+    /// a damper: −c·f²·θ̇).
+    Factor,
 }
 
 /// A torque as a function of time and state.
@@ -212,13 +247,18 @@ impl Torque {
     /// The torque (N·m) at a state.
     pub fn torque(&self, ctx: &LoadContext<'_>) -> f64 {
         let rel = ctx.config.body(self.on).h - ctx.config.body(self.reaction).h;
+        self.law_at(ctx.t, ctx.theta, ctx.omega, rel)
+    }
+
+    /// The law at (t, θ, θ̇) with the relative coefficient `rel` = h_on − h_reaction.
+    fn law_at(&self, t: f64, theta: f64, omega: f64, rel: f64) -> f64 {
         match &self.law {
             TorqueLaw::Constant(t) => *t,
             TorqueLaw::MotorLine {
                 stall_torque,
                 no_load_speed,
-            } => stall_torque * (1.0 - rel * ctx.omega / no_load_speed),
-            TorqueLaw::Custom(f) => f(ctx.t, ctx.theta, ctx.omega),
+            } => stall_torque * (1.0 - rel * omega / no_load_speed),
+            TorqueLaw::Custom(f) => f(t, theta, omega),
         }
     }
 }
@@ -236,6 +276,17 @@ impl Load for Torque {
             }
             _ => None,
         }
+    }
+    fn tabulation(&self) -> Option<Tabulation> {
+        Some(Tabulation::Factor)
+    }
+    /// f = h_on − h_reaction, f′ = h′_on − h′_reaction.
+    fn position_factor(&self, ctx: &LoadContext<'_>) -> (f64, f64) {
+        let (a, b) = (ctx.config.body(self.on), ctx.config.body(self.reaction));
+        (a.h - b.h, a.h_prime - b.h_prime)
+    }
+    fn moment_from_factor(&self, t: f64, theta: f64, omega: f64, factor: f64) -> f64 {
+        self.law_at(t, theta, omega, factor) * factor
     }
     fn name(&self) -> String {
         format!("torque_{}_{}", self.on, self.reaction)
@@ -302,6 +353,9 @@ impl Load for Gravity {
                 .sum::<f64>(),
         )
     }
+    fn tabulation(&self) -> Option<Tabulation> {
+        Some(Tabulation::Conservative)
+    }
     fn name(&self) -> String {
         "gravity".into()
     }
@@ -343,6 +397,9 @@ impl Load for PointForce {
                 .force
                 .dot(&config.body(self.body).point(self.point).position),
         )
+    }
+    fn tabulation(&self) -> Option<Tabulation> {
+        Some(Tabulation::Conservative)
     }
     fn name(&self) -> String {
         format!("force_{}", self.body)
@@ -449,6 +506,29 @@ impl Load for SpringDamper {
         let (l, _) = self.length(config);
         Some(0.5 * self.stiffness * (l - self.free_length).powi(2))
     }
+    fn tabulation(&self) -> Option<Tabulation> {
+        Some(if self.damping == 0.0 {
+            Tabulation::Conservative
+        } else {
+            Tabulation::Factor
+        })
+    }
+    /// f = dL/dθ, f′ = d²L/dθ² = (|ḋ|² + d·d̈ − f²)/L with d the vector from end a to b.
+    fn position_factor(&self, ctx: &LoadContext<'_>) -> (f64, f64) {
+        let pa = ctx.config.body(self.a.0).point(self.a.1);
+        let pb = ctx.config.body(self.b.0).point(self.b.1);
+        let d = pb.position - pa.position;
+        let l = d.norm();
+        if l == 0.0 {
+            return (0.0, 0.0);
+        }
+        let (dh, dhp) = (pb.h - pa.h, pb.h_prime - pa.h_prime);
+        let f = d.dot(&dh) / l;
+        (f, (dh.norm_squared() + d.dot(&dhp) - f * f) / l)
+    }
+    fn moment_from_factor(&self, _t: f64, _theta: f64, omega: f64, factor: f64) -> f64 {
+        -self.damping * factor * factor * omega
+    }
     fn name(&self) -> String {
         format!("spring_{}_{}", self.a.0, self.b.0)
     }
@@ -501,6 +581,21 @@ impl Load for TorsionSpringDamper {
     fn potential(&self, config: &Configuration, _: &[MassProperties]) -> Option<f64> {
         let d = config.body(self.b).angle - config.body(self.a).angle - self.rest_angle;
         Some(0.5 * self.stiffness * d * d)
+    }
+    fn tabulation(&self) -> Option<Tabulation> {
+        Some(if self.damping == 0.0 {
+            Tabulation::Conservative
+        } else {
+            Tabulation::Factor
+        })
+    }
+    /// f = h_b − h_a, f′ = h′_b − h′_a.
+    fn position_factor(&self, ctx: &LoadContext<'_>) -> (f64, f64) {
+        let (a, b) = (ctx.config.body(self.a), ctx.config.body(self.b));
+        (b.h - a.h, b.h_prime - a.h_prime)
+    }
+    fn moment_from_factor(&self, _t: f64, _theta: f64, omega: f64, factor: f64) -> f64 {
+        -self.damping * factor * factor * omega
     }
     fn name(&self) -> String {
         format!("torsion_{}_{}", self.a, self.b)

@@ -1,15 +1,19 @@
 //! The generalised equation of motion I(θ)·θ̈ + C(θ)·θ̇² = M(t, θ, θ̇) of any [`Linkage`].
 
+mod hermite;
 mod impact;
 mod loads;
 mod mass;
+mod tabulated;
 
+pub use hermite::{Cursor, Extent, HermiteTable};
 pub use impact::{cross_inertia, impact_speed};
 pub use loads::{
-    Gravity, Load, LoadContext, PointForce, SpringDamper, Torque, TorqueLaw, TorsionSpringDamper,
-    Wrench,
+    Gravity, Load, LoadContext, PointForce, SpringDamper, Tabulation, Torque, TorqueLaw,
+    TorsionSpringDamper, Wrench,
 };
 pub use mass::MassProperties;
+pub use tabulated::{TableErrors, TableOptions, TabulatedEom, TabulatedSystem};
 
 use crate::error::Error;
 use crate::kinematics::Configuration;

@@ -1,0 +1,469 @@
+//! Walking on tables: the machine's EOM, touch-down heights and impact cross inertias
+//! sampled once per support foot over one crank turn, then any number of fast walks.
+//!
+//! With foot s pinned, the pose of the machine is a function of θ alone (the frame pose is
+//! closed form from the foot and the wheel on the ground), periodic in θ with period 2π;
+//! where the foot stands and the wheel angle only translate the machine and rotate the
+//! wheel about its centre, which changes no kinematic coefficient h, h_g. So one periodic
+//! table per support foot serves every support phase of that foot (a test checks this
+//! against linkages pinned elsewhere with other wheel angles, and the periodic table
+//! refuses to build if its ends disagree).
+
+use crate::eom::{Extent, HermiteTable, TableErrors, TableOptions, TabulatedEom, Terms};
+use crate::error::{finite, non_negative, positive};
+use crate::integrate::{Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, State};
+use crate::kinematics::Configuration;
+use crate::linkage::{Linkage, PlanarLinkage};
+use crate::quadruped::{bodies, Drive, ImpactLaw, Leg, Machine, Switch, WalkOptions};
+use crate::{Error, Load, Result};
+use std::f64::consts::TAU;
+
+/// Most samples one walk stores, as [`Machine::walk`].
+const MAX_SAMPLES: f64 = 1e7;
+/// Event-table channels per other foot: height y (m), Δx from the support foot (m), h_x of
+/// the foot (m/rad), cross inertia I_sj (kg·m²).
+const PER_FOOT: usize = 4;
+/// Event-table channel of the carriage coefficient: d(x of crank axis A)/dθ, m/rad.
+const CARRIAGE: usize = 3 * PER_FOOT;
+
+/// Interpolation errors of [`WalkTables`], measured at every interval midpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WalkTableErrors {
+    /// Of each support foot's EOM (LF, LR, RF, RR).
+    pub eom: [TableErrors; 4],
+    /// Largest absolute error of a touch-down height, m.
+    pub foot_height: f64,
+    /// Largest error of an impact cross inertia I_sj, relative to the largest |I_sj|.
+    pub cross_inertia: f64,
+}
+
+struct SupportTables {
+    eom: TabulatedEom,
+    events: HermiteTable,
+}
+
+/// The walking machine's tables for one drive, gravity and slope: per support foot a
+/// periodic [`TabulatedEom`] over one crank turn and a table of the event quantities
+/// (touch-down heights of the other three feet, their horizontal offset and speed
+/// coefficient, the impact cross inertias I_sj, the carriage speed coefficient). Built once,
+/// walked many times: a torque sweep or other initial states reuse them.
+///
+/// # Example
+/// ```no_run
+/// use linkdyn::eom::TableOptions;
+/// use linkdyn::quadruped::{CrankArrangement, LegDimensions, Machine, MassAssumptions};
+/// use linkdyn::quadruped::{WalkOptions, WalkTables};
+/// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
+/// let tables = WalkTables::new(&m, &WalkOptions::default(), &TableOptions::default())?;
+/// for torque in [0.003, 0.004, 0.005] {
+///     let walk = tables.walk(&WalkOptions { torque, duration: 10.0, ..Default::default() })?;
+///     println!("{torque} N·m: {} touch-downs", walk.switches.len());
+/// }
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+pub struct WalkTables {
+    machine: Machine,
+    drive: Drive,
+    gravity: f64,
+    slope: f64,
+    /// The support linkage of LF pinned at x = 0, for the run's loads.
+    linkage: PlanarLinkage,
+    supports: Vec<SupportTables>,
+    errors: WalkTableErrors,
+}
+
+impl std::fmt::Debug for WalkTables {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WalkTables")
+            .field("drive", &self.drive)
+            .field("gravity", &self.gravity)
+            .field("slope", &self.slope)
+            .field("intervals", &self.intervals())
+            .field("errors", &self.errors)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One output sample of a tabulated walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TabulatedWalkSample {
+    /// Time, s.
+    pub t: f64,
+    /// Crank angle relative to the frame, rad.
+    pub theta: f64,
+    /// Crank rate, rad/s.
+    pub omega: f64,
+    /// Crank acceleration, rad/s².
+    pub alpha: f64,
+    /// The support foot.
+    pub support: Leg,
+    /// Kinetic energy ½·I·θ̇² from the table, J.
+    pub kinetic: f64,
+}
+
+/// The result of a tabulated walk: the crank state at the output interval and the support
+/// changes, with the same [`Switch`] records as [`Machine::walk`]. Poses, ground forces and
+/// the energy balance are left to the exact path ([`Machine::walk`]), which solves the
+/// linkage at every sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TabulatedWalk {
+    /// Samples at the output interval.
+    pub samples: Vec<TabulatedWalkSample>,
+    /// Support changes, in order.
+    pub switches: Vec<Switch>,
+    /// Integrator steps accepted.
+    pub steps: usize,
+}
+
+fn others(support: Leg) -> [Leg; 3] {
+    let mut o = [Leg::LeftFront; 3];
+    for (slot, l) in o
+        .iter_mut()
+        .zip(Leg::ALL.into_iter().filter(|&l| l != support))
+    {
+        *slot = l;
+    }
+    o
+}
+
+impl WalkTables {
+    /// Builds the tables of `machine` for the drive, gravity and slope of `options` (the
+    /// torque, initial state and duration are free per walk), with `table` setting the
+    /// intervals per crank turn (or an error target). The event quantities use the
+    /// intervals the EOM tables settled on (the finest of the four).
+    ///
+    /// # Errors
+    /// Invalid options; the linkage's solve errors over the turn; the table errors of
+    /// [`TabulatedEom::new`] (among them a support linkage that is not periodic in θ).
+    pub fn new(machine: &Machine, options: &WalkOptions, table: &TableOptions) -> Result<Self> {
+        let periodic = TableOptions {
+            extent: Extent::Periodic,
+            ..*table
+        };
+        let mut linkages = Vec::with_capacity(4);
+        let mut eoms = Vec::with_capacity(4);
+        for s in Leg::ALL {
+            let linkage = machine.linkage(s, 0.0, 0.0, 0.0)?.linkage;
+            let eom = machine.eom(linkage.clone(), options)?;
+            eoms.push(TabulatedEom::new(&eom, 0.0, TAU, &periodic)?);
+            linkages.push(linkage);
+        }
+        let intervals = eoms.iter().map(TabulatedEom::intervals).max().unwrap_or(1);
+        let masses = machine.masses();
+        let mut events = Vec::with_capacity(4);
+        for _ in Leg::ALL {
+            events.push(HermiteTable::new(
+                0.0,
+                TAU,
+                intervals,
+                CARRIAGE + 1,
+                Extent::Periodic,
+            )?);
+        }
+        let mut cfgs: Vec<Configuration> = linkages.iter().map(|l| l.configuration()).collect();
+        let mut mids = Vec::with_capacity(intervals);
+        let mut cross_scale = 0.0f64;
+        for j in 0..=2 * intervals {
+            let grid = &events[0];
+            let theta = if j % 2 == 0 {
+                grid.node(j / 2)
+            } else {
+                0.5 * (grid.node(j / 2) + grid.node(j / 2 + 1))
+            };
+            for (l, c) in linkages.iter().zip(cfgs.iter_mut()) {
+                l.solve(theta, c)?;
+            }
+            let rows: Vec<[(f64, f64); CARRIAGE + 1]> = Leg::ALL
+                .iter()
+                .map(|&s| event_row(machine, &masses, &cfgs, s))
+                .collect();
+            for row in &rows {
+                for i in 0..3 {
+                    cross_scale = cross_scale.max(row[PER_FOOT * i + 3].0.abs());
+                }
+            }
+            if j % 2 == 0 {
+                for (t, row) in events.iter_mut().zip(&rows) {
+                    for (ch, &(v, d)) in row.iter().enumerate() {
+                        t.set(j / 2, ch, v, d);
+                    }
+                }
+            } else {
+                mids.push((theta, rows));
+            }
+        }
+        let mut errors = WalkTableErrors::default();
+        for (k, e) in eoms.iter().enumerate() {
+            errors.eom[k] = e.errors();
+        }
+        for (theta, rows) in &mids {
+            for (t, row) in events.iter().zip(rows) {
+                let c = t.locate(*theta)?;
+                for i in 0..3 {
+                    let h = PER_FOOT * i;
+                    errors.foot_height = errors.foot_height.max((c.value(h) - row[h].0).abs());
+                    errors.cross_inertia = errors
+                        .cross_inertia
+                        .max((c.value(h + 3) - row[h + 3].0).abs() / cross_scale);
+                }
+            }
+        }
+        let supports = eoms
+            .into_iter()
+            .zip(events)
+            .map(|(eom, events)| SupportTables { eom, events })
+            .collect();
+        Ok(Self {
+            machine: machine.clone(),
+            drive: options.drive,
+            gravity: options.gravity,
+            slope: options.slope,
+            linkage: linkages.swap_remove(0),
+            supports,
+            errors,
+        })
+    }
+
+    /// Interpolation errors measured at the interval midpoints when the tables were built.
+    pub fn errors(&self) -> WalkTableErrors {
+        self.errors
+    }
+
+    /// Intervals per crank turn of the event tables (the finest EOM table's).
+    pub fn intervals(&self) -> usize {
+        self.supports.first().map_or(0, |s| s.events.intervals())
+    }
+
+    /// The tabulated EOM with foot `support` on the ground (periodic over θ ∈ [0, 2π)).
+    pub fn eom(&self, support: Leg) -> &TabulatedEom {
+        &self.supports[support.index()].eom
+    }
+
+    /// Walks the machine on the tables: the same initial support foot, touch-down events
+    /// (a falling crossing of a foot's height, located by the integrator), impact law and
+    /// integrator settings as [`Machine::walk`], with I, C, M, the heights and the impact
+    /// cross inertias interpolated.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for invalid options or a drive, gravity or slope other
+    /// than the tables were built for; the integrator's errors.
+    pub fn walk(&self, options: &WalkOptions) -> Result<TabulatedWalk> {
+        non_negative(|| "walk: duration".into(), options.duration)?;
+        positive(|| "walk: output interval".into(), options.output_interval)?;
+        if options.duration / options.output_interval > MAX_SAMPLES {
+            return Err(Error::InvalidParameter {
+                item: "walk: output interval".into(),
+                value: options.output_interval,
+                reason: "stores more than 10⁷ samples over the duration; raise the interval",
+            });
+        }
+        finite(|| "walk: theta0".into(), options.theta0)?;
+        finite(|| "walk: omega0".into(), options.omega0)?;
+        for (what, given, built) in [
+            ("walk on tables: gravity", options.gravity, self.gravity),
+            ("walk on tables: slope", options.slope, self.slope),
+        ] {
+            if given != built {
+                return Err(Error::InvalidParameter {
+                    item: format!("{what} (tables built for {built})"),
+                    value: given,
+                    reason: "differs from the tables; build tables for it",
+                });
+            }
+        }
+        if options.drive != self.drive {
+            return Err(Error::InvalidParameter {
+                item: format!(
+                    "walk on tables: drive {:?} (tables built for {:?})",
+                    options.drive, self.drive
+                ),
+                value: f64::NAN,
+                reason: "differs from the tables; build tables for it",
+            });
+        }
+        let run = self.machine.eom(self.linkage.clone(), options)?;
+        for s in &self.supports {
+            s.eom.check_loads(run.loads())?;
+        }
+        let support = self.machine.support_leg(options.theta0)?;
+        let mut sys = TableWalk {
+            tables: self,
+            loads: run.loads(),
+            support,
+            others: others(support),
+            impact: options.impact,
+            foot_x: 0.0,
+            phases: vec![(0.0, support)],
+            switches: Vec::new(),
+        };
+        let mut dopri = Dopri5::new(Dopri5Options {
+            rtol: options.rtol,
+            atol: [1e-12, 1e-10],
+            ..Default::default()
+        })?;
+        let dt = options.output_interval;
+        let mut raw: Vec<(f64, State)> = Vec::with_capacity((options.duration / dt) as usize + 1);
+        let mut next = 0usize;
+        let y0 = [options.theta0, options.omega0];
+        let outcome = dopri.integrate(&mut sys, 0.0, y0, options.duration, |r| {
+            if let Report::Step(s) = r {
+                loop {
+                    let t = next as f64 * dt;
+                    if t > s.t1() || t > options.duration {
+                        break;
+                    }
+                    if t >= s.t0() {
+                        raw.push((t, s.interpolate(t)));
+                    }
+                    next += 1;
+                }
+            }
+        })?;
+        let TableWalk {
+            phases, switches, ..
+        } = sys;
+        let mut samples = Vec::with_capacity(raw.len());
+        let mut pi = 0usize;
+        for (t, y) in raw {
+            // Samples at a switch instant belong to the phase after it, as in Machine::walk.
+            while pi + 1 < phases.len() && t >= phases[pi + 1].0 {
+                pi += 1;
+            }
+            let support = phases[pi].1;
+            let terms: Terms =
+                self.supports[support.index()]
+                    .eom
+                    .terms(run.loads(), t, y[0], y[1])?;
+            samples.push(TabulatedWalkSample {
+                t,
+                theta: y[0],
+                omega: y[1],
+                alpha: terms.acceleration,
+                support,
+                kinetic: 0.5 * terms.inertia * y[1] * y[1],
+            });
+        }
+        Ok(TabulatedWalk {
+            samples,
+            switches,
+            steps: outcome.stats.accepted,
+        })
+    }
+}
+
+/// Event quantities with foot `s` on the ground, (value, d/dθ) per channel.
+fn event_row(
+    machine: &Machine,
+    masses: &[crate::eom::MassProperties],
+    cfgs: &[Configuration],
+    s: Leg,
+) -> [(f64, f64); CARRIAGE + 1] {
+    let cs = &cfgs[s.index()];
+    let foot = |c: &Configuration, leg: Leg| {
+        c.body(bodies::leg_link(leg.index(), 8))
+            .point(machine.foot_local(leg))
+    };
+    let pinned = foot(cs, s);
+    let mut row = [(0.0, 0.0); CARRIAGE + 1];
+    for (i, j) in others(s).into_iter().enumerate() {
+        let p = foot(cs, j);
+        let h = PER_FOOT * i;
+        row[h] = (p.position.y, p.h.y);
+        row[h + 1] = (p.position.x - pinned.position.x, p.h.x - pinned.h.x);
+        row[h + 2] = (p.h.x, p.h_prime.x);
+        row[h + 3] = cross_inertia_and_slope(masses, cs, &cfgs[j.index()]);
+    }
+    let frame = cs.body(bodies::FRAME);
+    row[CARRIAGE] = (frame.origin_h.x, frame.origin_h_prime.x);
+    row
+}
+
+/// I_ab = Σ mᵢ h_gᵢ⁽ᵃ⁾·h_gᵢ⁽ᵇ⁾ + Jᵢ hᵢ⁽ᵃ⁾hᵢ⁽ᵇ⁾ and its exact derivative from h′.
+fn cross_inertia_and_slope(
+    masses: &[crate::eom::MassProperties],
+    a: &Configuration,
+    b: &Configuration,
+) -> (f64, f64) {
+    let mut v = 0.0;
+    let mut d = 0.0;
+    for (m, (ka, kb)) in masses.iter().zip(a.bodies().iter().zip(b.bodies())).skip(1) {
+        let (pa, pb) = (ka.point(m.cg), kb.point(m.cg));
+        v += m.mass * pa.h.dot(&pb.h) + m.inertia * ka.h * kb.h;
+        d += m.mass * (pa.h_prime.dot(&pb.h) + pa.h.dot(&pb.h_prime))
+            + m.inertia * (ka.h_prime * kb.h + ka.h * kb.h_prime);
+    }
+    (v, d)
+}
+
+struct TableWalk<'a> {
+    tables: &'a WalkTables,
+    loads: &'a [Box<dyn Load>],
+    support: Leg,
+    others: [Leg; 3],
+    impact: ImpactLaw,
+    /// Where the support foot stands, m.
+    foot_x: f64,
+    /// (start time s, support foot) of each phase.
+    phases: Vec<(f64, Leg)>,
+    switches: Vec<Switch>,
+}
+
+impl OdeSystem for TableWalk<'_> {
+    fn derivative(&mut self, t: f64, y: State) -> Result<State> {
+        let terms = self.tables.supports[self.support.index()]
+            .eom
+            .terms(self.loads, t, y[0], y[1])?;
+        Ok([y[1], terms.acceleration])
+    }
+    fn event_count(&self) -> usize {
+        3
+    }
+    fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
+        let c = self.tables.supports[self.support.index()]
+            .events
+            .locate(y[0])?;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = c.value(PER_FOOT * i);
+        }
+        Ok(())
+    }
+    fn event_direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+    fn on_event(&mut self, i: usize, t: f64, y: State) -> Result<EventAction> {
+        let (from, to) = (self.support, self.others[i]);
+        let (s, j) = (
+            &self.tables.supports[from.index()],
+            &self.tables.supports[to.index()],
+        );
+        let c = s.events.locate(y[0])?;
+        let (i_s, _) = s.eom.inertia(y[0])?;
+        let (i_j, _) = j.eom.inertia(y[0])?;
+        let i_js = c.value(PER_FOOT * i + 3);
+        let omega_after = match self.impact {
+            ImpactLaw::Plastic => y[1] * i_js / i_j,
+            ImpactLaw::CrankSpeedContinuous => y[1],
+        };
+        let after = j.events.locate(y[0])?;
+        let foot_x = self.foot_x + c.value(PER_FOOT * i + 1);
+        self.switches.push(Switch {
+            t,
+            theta: y[0],
+            from,
+            to,
+            omega: (y[1], omega_after),
+            carriage_speed: (
+                c.value(CARRIAGE) * y[1],
+                after.value(CARRIAGE) * omega_after,
+            ),
+            energy_lost: 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after,
+            skid_speed: c.value(PER_FOOT * i + 2) * y[1],
+            foot_x,
+        });
+        self.phases.push((t, to));
+        self.foot_x = foot_x;
+        self.support = to;
+        self.others = others(to);
+        Ok(EventAction::Reset([y[0], omega_after]))
+    }
+}
