@@ -36,6 +36,8 @@ pub struct HermiteTable {
     start: f64,
     end: f64,
     step: f64,
+    /// 1/Δ, per rad (or per m).
+    inv_step: f64,
     intervals: usize,
     channels: usize,
     extent: Extent,
@@ -73,6 +75,7 @@ impl HermiteTable {
             start,
             end,
             step,
+            inv_step: 1.0 / step,
             intervals,
             channels,
             extent,
@@ -140,26 +143,33 @@ impl HermiteTable {
     /// The interval holding θ and its Hermite basis, for reading any channel there.
     ///
     /// # Errors
-    /// [`Error::OutsideTable`] for a θ outside a bounded table, or a non-finite θ.
-    #[inline]
+    /// [`Error::OutsideTable`] for a θ outside a bounded table, a non-finite θ, or one more
+    /// than 4.5·10¹⁵ intervals from the start of a periodic table.
+    #[inline(always)]
     pub fn locate(&self, theta: f64) -> Result<Cursor<'_>> {
-        let n = self.intervals as f64;
-        let mut u = (theta - self.start) / self.step;
-        match self.extent {
+        let u = (theta - self.start) * self.inv_step;
+        // Integer floor and wrap: `f64::floor` is a libm call on baseline x86-64.
+        let (k, s) = match self.extent {
             Extent::Bounded => {
                 if !(theta >= self.start && theta <= self.end) {
                     return Err(self.outside(theta));
                 }
+                let k = (u as usize).min(self.intervals - 1);
+                (k, u - k as f64)
             }
             Extent::Periodic => {
-                if !u.is_finite() {
+                // Beyond 2⁵² intervals the position inside an interval is lost.
+                if !(u.abs() < 4.5e15) {
                     return Err(self.outside(theta));
                 }
-                u = u.rem_euclid(n);
+                let mut i = u as i64;
+                if i as f64 > u {
+                    i -= 1;
+                }
+                let k = i.rem_euclid(self.intervals as i64) as usize;
+                (k, u - i as f64)
             }
-        }
-        let k = (u.floor() as usize).min(self.intervals - 1);
-        let s = u - k as f64;
+        };
         let w = 2 * self.channels;
         let (s2, s3) = (s * s, s * s * s);
         Ok(Cursor {
@@ -180,6 +190,8 @@ impl HermiteTable {
         })
     }
 
+    #[cold]
+    #[inline(never)]
     fn outside(&self, theta: f64) -> Error {
         Error::OutsideTable {
             theta,
@@ -203,7 +215,7 @@ impl Cursor<'_> {
     ///
     /// # Panics
     /// If channel ≥ the table's channels (a caller's bug).
-    #[inline]
+    #[inline(always)]
     pub fn value(&self, channel: usize) -> f64 {
         let i = 2 * channel;
         let b = &self.basis;
@@ -217,7 +229,7 @@ impl Cursor<'_> {
     ///
     /// # Panics
     /// As [`Self::value`].
-    #[inline]
+    #[inline(always)]
     pub fn slope(&self, channel: usize) -> f64 {
         let i = 2 * channel;
         let b = &self.slope_basis;

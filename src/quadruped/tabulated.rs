@@ -49,15 +49,17 @@ struct SupportTables {
 /// walked many times: a torque sweep or other initial states reuse them.
 ///
 /// # Example
-/// ```no_run
+/// ```
 /// use linkdyn::eom::TableOptions;
 /// use linkdyn::quadruped::{CrankArrangement, LegDimensions, Machine, MassAssumptions};
 /// use linkdyn::quadruped::{WalkOptions, WalkTables};
 /// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
-/// let tables = WalkTables::new(&m, &WalkOptions::default(), &TableOptions::default())?;
-/// for torque in [0.003, 0.004, 0.005] {
-///     let walk = tables.walk(&WalkOptions { torque, duration: 10.0, ..Default::default() })?;
-///     println!("{torque} N·m: {} touch-downs", walk.switches.len());
+/// // 16 384 intervals per turn follow the exact walk to 1e-8 rad; 64 keep this example short.
+/// let coarse = TableOptions { intervals: 64, ..Default::default() };
+/// let tables = WalkTables::new(&m, &WalkOptions::default(), &coarse)?;
+/// for torque in [0.004, 0.006] {
+///     let walk = tables.walk(&WalkOptions { torque, duration: 0.5, ..Default::default() })?;
+///     assert!(walk.samples.last().unwrap().theta < 0.0); // walks forward: θ decreases
 /// }
 /// # Ok::<(), linkdyn::Error>(())
 /// ```
