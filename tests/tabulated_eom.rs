@@ -329,3 +329,50 @@ fn loads_other_than_the_table_was_built_with_are_refused() {
     let tab = built.terms(run.loads(), 0.0, 0.5, 3.0).unwrap();
     assert!((exact.moment - tab.moment).abs() < 1e-9 * exact.moment.abs());
 }
+
+#[test]
+fn hostile_table_parameters_are_typed_errors() {
+    use linkdyn::eom::HermiteTable;
+    for (start, end, n, ch) in [
+        (f64::NAN, 1.0, 8, 1),
+        (0.0, f64::INFINITY, 8, 1),
+        (1.0, 1.0, 8, 1),
+        (1.0, 0.0, 8, 1),
+        (0.0, 1.0, 0, 1),
+        (0.0, 1.0, 8, 0),
+        (0.0, 1.0, usize::MAX, 1),
+        (0.0, 1.0, 1 << 40, 3),
+        (-1e308, 1e308, 8, 1), // the span overflows
+    ] {
+        let r = HermiteTable::new(start, end, n, ch, Extent::Periodic);
+        assert!(
+            matches!(r, Err(Error::InvalidParameter { .. })),
+            "{start} {end} {n} {ch}: {r:?}"
+        );
+    }
+    let eom = four_bar(0.0);
+    for options in [
+        TableOptions {
+            intervals: 0,
+            ..Default::default()
+        },
+        TableOptions {
+            tolerance: Some(f64::NAN),
+            ..Default::default()
+        },
+        TableOptions {
+            tolerance: Some(-1.0),
+            ..Default::default()
+        },
+    ] {
+        assert!(
+            TabulatedEom::new(&eom, 0.0, 1.0, &options).is_err(),
+            "{options:?}"
+        );
+    }
+    let table = TabulatedEom::new(&eom, 0.0, TAU, &periodic(32)).unwrap();
+    for (t, theta, omega) in [(0.0, 1e300, 1.0), (0.0, 0.5, f64::NAN), (0.0, 0.5, 1e200)] {
+        let r = table.terms(eom.loads(), t, theta, omega);
+        assert!(r.is_err(), "θ {theta}, θ̇ {omega}: {r:?}");
+    }
+}

@@ -178,6 +178,26 @@ fn one_build_serves_a_torque_sweep() {
 #[test]
 fn tables_refuse_a_walk_they_were_not_built_for() {
     let m = machine();
+    let none = TableOptions {
+        intervals: 0,
+        ..Default::default()
+    };
+    assert!(WalkTables::new(&m, &WalkOptions::default(), &none).is_err());
+    for bad in [
+        WalkOptions {
+            torque: f64::NAN,
+            ..Default::default()
+        },
+        WalkOptions {
+            gravity: -1.0,
+            ..Default::default()
+        },
+    ] {
+        assert!(
+            WalkTables::new(&m, &bad, &TableOptions::default()).is_err(),
+            "{bad:?}"
+        );
+    }
     let t = WalkTables::new(
         &m,
         &WalkOptions::default(),
@@ -206,6 +226,10 @@ fn tables_refuse_a_walk_they_were_not_built_for() {
         },
         WalkOptions {
             omega0: f64::NAN,
+            ..Default::default()
+        },
+        WalkOptions {
+            duration: f64::INFINITY,
             ..Default::default()
         },
     ] {

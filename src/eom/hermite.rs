@@ -50,8 +50,8 @@ impl HermiteTable {
     /// (`intervals + 1` nodes) and `channels` functions.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for non-finite ends, end ≤ start, or zero intervals or
-    /// channels.
+    /// [`Error::InvalidParameter`] for non-finite ends, end ≤ start, zero intervals or
+    /// channels, or more than 2³⁰ stored numbers (2·channels·(intervals + 1)).
     pub fn new(
         start: f64,
         end: f64,
@@ -71,6 +71,16 @@ impl HermiteTable {
                 reason: "needs end > start, at least one interval and one channel",
             });
         }
+        // Two numbers per channel and node; past 2³⁰ of them (8 GiB) it is a mistake.
+        let len = intervals
+            .checked_add(1)
+            .and_then(|n| n.checked_mul(2 * channels))
+            .filter(|&n| n <= 1 << 30)
+            .ok_or_else(|| Error::InvalidParameter {
+                item: format!("table of {intervals} intervals × {channels} channels"),
+                value: intervals as f64,
+                reason: "needs more than 2³⁰ stored numbers",
+            })?;
         Ok(Self {
             start,
             end,
@@ -79,7 +89,7 @@ impl HermiteTable {
             intervals,
             channels,
             extent,
-            data: vec![0.0; 2 * channels * (intervals + 1)],
+            data: vec![0.0; len],
         })
     }
 
