@@ -1,7 +1,7 @@
 //! h and h′ (bodies and points) against central finite differences of solved positions.
 
 use linkdyn::reference::{self, BodyPoint};
-use linkdyn::{Assembly, BodyId, Configuration, Linkage, PlanarLinkage, Vec2};
+use linkdyn::{Assembly, BodyId, Configuration, InputRange, Linkage, PlanarLinkage, Vec2};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -74,7 +74,22 @@ proptest! {
         open in any::<bool>(), th in -PI..PI, e in -0.02f64..0.02,
     ) {
         let asm = if open { Assembly::Open } else { Assembly::Crossed };
-        let (pl, _) = reference::four_bar(r1, r2, r3, r4, asm, 0.0).unwrap();
+        // Some of these dimensions cannot assemble at θ = 0 (|r3 − r4| > |BD|): skip them.
+        let built = reference::four_bar(r1, r2, r3, r4, asm, 0.0);
+        prop_assume!(built.is_ok());
+        let (pl, closed) = built.unwrap();
+        // A non-Grashof crank swings between ±max_abs around θ = 0 (where it was
+        // assembled): beyond, the loop cannot close and there is nothing to check. Near the
+        // limit h grows like 1/√Δθ and the differences' truncation errors like Δθ^(−5/2)
+        // and Δθ^(−7/2): keep 0.3 rad away, where they are good to the tolerances above
+        // (nearer the limit, `non_grashof_crank_past_its_limit_is_a_typed_error` checks
+        // against the closed form instead).
+        if let InputRange::Limited { max_abs, .. } = closed.input_range() {
+            prop_assume!(th.abs() < max_abs - 0.3);
+        }
+        // Likewise near a toggle of a Grashof linkage that only just rotates (coupler and
+        // rocker nearly aligned, sin μ → 0): tests/closed_form.rs covers those exactly.
+        prop_assume!(closed.transmission_angle(th).is_ok_and(|mu| mu.sin() > 0.25));
         check_fd(&pl, th, &[]);
         let (pl, _) = reference::slider_crank(r2, r3, e, asm, 0.0).unwrap();
         check_fd(&pl, th, &[]);
@@ -92,4 +107,48 @@ proptest! {
         let leg = reference::jansen_leg(&Default::default(), 0.0).unwrap();
         check_fd(&leg.linkage, th, &[leg.foot, leg.b, leg.c, leg.e, leg.f, leg.g]);
     }
+}
+
+/// The case proptest once found: a non-Grashof crank driven past its input limit. Inside
+/// the range the coefficients check out; past it the solve is a typed error, not a panic.
+#[test]
+fn non_grashof_crank_past_its_limit_is_a_typed_error() {
+    let (r1, r2, r3, r4) = (
+        0.117_920_807_030_453_13,
+        0.028_901_855_687_093_154,
+        0.08,
+        0.06,
+    );
+    let (pl, closed) = reference::four_bar(r1, r2, r3, r4, Assembly::Crossed, 0.0).unwrap();
+    let InputRange::Limited { min_abs, max_abs } = closed.input_range() else {
+        panic!("s + l = {} > p + q = {}: not Grashof", r2 + r1, r3 + r4);
+    };
+    assert_eq!(min_abs, 0.0);
+    // 0.02 rad from the limit, finite differences are too coarse: the closed form is the
+    // reference there.
+    let th = -(max_abs - 0.02);
+    let (g, c) = (pl.solve_new(th).unwrap(), closed.solve_new(th).unwrap());
+    for i in 1..4 {
+        let (a, b) = (g.body(i), c.body(i));
+        assert!(
+            (a.h - b.h).abs() < 1e-9 * (1.0 + b.h.abs()),
+            "h{i}: {} vs {}",
+            a.h,
+            b.h
+        );
+        assert!(
+            (a.h_prime - b.h_prime).abs() < 1e-9 * (1.0 + b.h_prime.abs()),
+            "h'{i}: {} vs {}",
+            a.h_prime,
+            b.h_prime
+        );
+    }
+    let past = pl.solve_new(-2.543_980_658_543_138_6);
+    assert!(
+        matches!(
+            past,
+            Err(linkdyn::Error::ClosureFailed { .. } | linkdyn::Error::Singular { .. })
+        ),
+        "{past:?}"
+    );
 }
