@@ -16,6 +16,7 @@ pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
 pub mod reference;
+pub mod simulate;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
