@@ -12,6 +12,8 @@ pub mod eom;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+#[cfg(feature = "serde")]
+pub mod model;
 pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;

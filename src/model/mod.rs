@@ -1,0 +1,645 @@
+//! Model files: a versioned JSON description of a generic planar linkage with its mass
+//! properties, loads, initial state and run settings (feature `serde`, on by default).
+//!
+//! The format is documented field by field in `docs/model-file.md`, with a complete
+//! four-bar in `examples/four_bar.json`. Reading validates everything: a JSON syntax error
+//! names its line and column, every other fault the field, as a JSON path
+//! (`loads[2].stiffness`), in [`Error::ModelFile`]. Writing and reading again gives the
+//! same [`ModelFile`].
+//!
+//! # Example
+//! ```
+//! use linkdyn::model::ModelFile;
+//! let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/four_bar.json"))?;
+//! let file = ModelFile::from_json(&text)?;
+//! assert_eq!(ModelFile::from_json(&file.to_json()?)?, file);
+//! let model = file.build()?;
+//! let run = model.simulation()?.run(model.initial)?;
+//! assert!(run.relative_balance_error() < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod spec;
+
+pub use spec::{
+    BodyPointSpec, BodySpec, InitialSpec, InputSpec, IntegratorSpec, JointSpec, LoadSpec, MassSpec,
+    ModelFile, RunSpec, SolverSpec, TorqueLawSpec, FORMAT_VERSION,
+};
+
+use crate::eom::{
+    GeneralisedEom, Gravity, Load, MassProperties, PointForce, SpringDamper, Torque, TorqueLaw,
+    TorsionSpringDamper,
+};
+use crate::integrate::{Dopri5Options, Rk4Options};
+use crate::linkage::{BodyId, Linkage, PlanarBuilder, PlanarLinkage, SolverOptions};
+use crate::math::Vec2;
+use crate::simulate::{InitialState, Method, Simulation, SimulationOptions};
+use crate::{Error, Result};
+
+/// Farthest the initial input may lie from the reference input, rad (or m): the solver
+/// marches between them.
+const MAX_INITIAL_OFFSET: f64 = 1e4;
+/// Most continuation steps the solver may need to reach the initial input.
+const MAX_MARCH_STEPS: f64 = 1e6;
+/// Most Newton iterations a file may ask for.
+const MAX_NEWTON_ITERATIONS: usize = 1000;
+
+/// A model built from a file: the equation of motion, the initial state and the run
+/// settings.
+#[derive(Debug)]
+pub struct Model {
+    /// The generalised EOM of the file's linkage, masses and loads.
+    pub eom: GeneralisedEom<PlanarLinkage>,
+    /// The file's initial state.
+    pub initial: InitialState,
+    /// The file's run settings.
+    pub options: SimulationOptions,
+}
+
+impl Model {
+    /// A [`Simulation`] of the model with its run settings.
+    ///
+    /// # Errors
+    /// As [`Simulation::new`] (the settings were validated on reading, so only a caller's
+    /// change of `options` can fail here).
+    pub fn simulation(&self) -> Result<Simulation<'_, PlanarLinkage>> {
+        Simulation::new(&self.eom, self.options)
+    }
+}
+
+fn fault(field: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::ModelFile {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// How a number is checked.
+#[derive(Clone, Copy)]
+enum Rule {
+    Finite,
+    NonNegative,
+    Positive,
+}
+
+fn check(field: impl FnOnce() -> String, value: f64, rule: Rule) -> Result<()> {
+    let (ok, want) = match rule {
+        Rule::Finite => (value.is_finite(), "finite"),
+        Rule::NonNegative => (value.is_finite() && value >= 0.0, "finite and ≥ 0"),
+        Rule::Positive => (value.is_finite() && value > 0.0, "finite and > 0"),
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(fault(field(), format!("must be {want}, got {value}")))
+    }
+}
+
+fn check_point(field: &str, p: [f64; 2]) -> Result<()> {
+    check(|| format!("{field}[0]"), p[0], Rule::Finite)?;
+    check(|| format!("{field}[1]"), p[1], Rule::Finite)
+}
+
+fn check_direction(field: &str, d: [f64; 2]) -> Result<()> {
+    check_point(field, d)?;
+    if d[0] == 0.0 && d[1] == 0.0 {
+        return Err(fault(field, "must not be the zero vector"));
+    }
+    Ok(())
+}
+
+fn check_body(field: impl FnOnce() -> String, index: usize, count: usize) -> Result<()> {
+    if index < count {
+        Ok(())
+    } else {
+        Err(fault(
+            field(),
+            format!("unknown body index {index} (there are {count} bodies, the ground is 0)"),
+        ))
+    }
+}
+
+fn vec2(p: [f64; 2]) -> Vec2 {
+    Vec2::new(p[0], p[1])
+}
+
+/// The number after `prefix` at the start of `item` ("joint 3 (…)" → 3).
+fn leading_index(item: &str, prefix: &str) -> Option<usize> {
+    let rest = item.strip_prefix(prefix)?;
+    let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+    digits.parse().ok()
+}
+
+/// Names the field of a builder error.
+fn builder_fault(e: Error) -> Error {
+    let message = e.to_string();
+    let field = match &e {
+        Error::InvalidParameter { item, .. } | Error::UnknownIndex { item, .. } => {
+            if let Some(j) = leading_index(item, "joint ") {
+                format!("joints[{j}]")
+            } else if let Some(b) = leading_index(item, "body ") {
+                format!("bodies[{b}]")
+            } else if item.contains("input") {
+                "input.joint".into()
+            } else {
+                "joints".into()
+            }
+        }
+        Error::Disconnected { body, .. } => format!("bodies[{body}]"),
+        Error::Mobility { .. } => "joints".into(),
+        Error::ClosureFailed { .. } | Error::Singular { .. } | Error::BranchJump { .. } => {
+            return fault(
+                "input.theta",
+                format!("the approximate pose (bodies[].angle at input.theta) does not assemble: {message}"),
+            )
+        }
+        _ => "joints".into(),
+    };
+    fault(field, message)
+}
+
+impl ModelFile {
+    /// Reads and validates a model file from JSON text.
+    ///
+    /// # Errors
+    /// [`Error::ModelFile`] naming `line L, column C` for a JSON syntax error and the
+    /// field's JSON path (`bodies[2].mass.inertia`) for anything else: a wrong version, a
+    /// missing or unknown field, a wrong type, a value out of its domain, an unknown body
+    /// or joint index, a mobility other than 1, a pose that does not assemble.
+    pub fn from_json(text: &str) -> Result<ModelFile> {
+        Self::from_slice(text.as_bytes())
+    }
+
+    /// As [`Self::from_json`], from bytes (invalid UTF-8 is a syntax error with its
+    /// position).
+    ///
+    /// # Errors
+    /// As [`Self::from_json`].
+    pub fn from_slice(bytes: &[u8]) -> Result<ModelFile> {
+        let value: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| {
+            fault(
+                format!("line {}, column {}", e.line(), e.column()),
+                e.to_string(),
+            )
+        })?;
+        let Some(object) = value.as_object() else {
+            return Err(fault("(top level)", "a model file is a JSON object"));
+        };
+        match object.get("version") {
+            None => {
+                return Err(fault(
+                    "version",
+                    "missing field (this reader knows version 1)",
+                ))
+            }
+            Some(v) if v.as_u64() == Some(u64::from(FORMAT_VERSION)) => {}
+            Some(v) => {
+                return Err(fault(
+                    "version",
+                    format!("unsupported version {v} (this reader knows version {FORMAT_VERSION})"),
+                ))
+            }
+        }
+        let file: ModelFile = serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            let base = if path == "." { String::new() } else { path };
+            let join = |name: &str| {
+                if base.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{base}.{name}")
+                }
+            };
+            // serde names a missing or unknown field in the message, at its parent's path.
+            let named = |marker: &str| {
+                inner
+                    .strip_prefix(marker)
+                    .and_then(|r| r.split('`').next())
+                    .map(join)
+            };
+            let field = named("missing field `")
+                .or_else(|| named("unknown field `"))
+                .unwrap_or_else(|| {
+                    if base.is_empty() {
+                        "(top level)".into()
+                    } else {
+                        base.clone()
+                    }
+                });
+            fault(field, inner)
+        })?;
+        file.build()?;
+        Ok(file)
+    }
+
+    /// Reads and validates a model file.
+    ///
+    /// # Errors
+    /// [`Error::ModelFile`] naming the path for an I/O error, otherwise as
+    /// [`Self::from_json`].
+    pub fn read(path: &std::path::Path) -> Result<ModelFile> {
+        let bytes =
+            std::fs::read(path).map_err(|e| fault(path.display().to_string(), e.to_string()))?;
+        Self::from_slice(&bytes)
+    }
+
+    /// The file as pretty-printed JSON (numbers written so they read back bit-identical).
+    ///
+    /// # Errors
+    /// The validation errors of [`Self::build`]: an invalid model is not written.
+    pub fn to_json(&self) -> Result<String> {
+        self.build()?;
+        serde_json::to_string_pretty(self).map_err(|e| fault("(top level)", e.to_string()))
+    }
+
+    /// Validates the file and builds the model: the linkage, its EOM, the initial state
+    /// and the run settings.
+    ///
+    /// # Errors
+    /// [`Error::ModelFile`] naming the field, as [`Self::from_json`].
+    pub fn build(&self) -> Result<Model> {
+        if self.version != FORMAT_VERSION {
+            return Err(fault(
+                "version",
+                format!(
+                    "unsupported version {} (this reader knows version {FORMAT_VERSION})",
+                    self.version
+                ),
+            ));
+        }
+        let masses = self.masses()?;
+        let linkage = self.linkage()?;
+        let mut eom =
+            GeneralisedEom::new(linkage, masses).map_err(|e| fault("bodies", e.to_string()))?;
+        for (i, spec) in self.loads.iter().enumerate() {
+            let load = self.load(i, spec)?;
+            eom.add_load(load)
+                .map_err(|e| fault(format!("loads[{i}]"), e.to_string()))?;
+        }
+        let initial = self.initial_state()?;
+        let mut cfg = eom.linkage().configuration();
+        eom.terms(initial.t, initial.theta, initial.omega, &mut cfg)
+            .map_err(|e| match e {
+                Error::NonPositiveInertia { .. } => {
+                    fault("bodies", format!("every body is massless: {e}"))
+                }
+                other => fault(
+                    "initial.theta",
+                    format!("the linkage cannot start here: {other}"),
+                ),
+            })?;
+        let options = self.simulation_options()?;
+        Ok(Model {
+            eom,
+            initial,
+            options,
+        })
+    }
+
+    fn masses(&self) -> Result<Vec<MassProperties>> {
+        let Some(ground) = self.bodies.first() else {
+            return Err(fault("bodies", "must list at least the ground (body 0)"));
+        };
+        if ground.mass.is_some() {
+            return Err(fault(
+                "bodies[0].mass",
+                "the ground (body 0) carries no mass",
+            ));
+        }
+        if ground.angle != 0.0 {
+            return Err(fault(
+                "bodies[0].angle",
+                format!("the ground's angle is 0, got {}", ground.angle),
+            ));
+        }
+        let mut out = Vec::with_capacity(self.bodies.len());
+        for (i, b) in self.bodies.iter().enumerate() {
+            check(|| format!("bodies[{i}].angle"), b.angle, Rule::Finite)?;
+            let Some(m) = b.mass else {
+                out.push(MassProperties::massless());
+                continue;
+            };
+            check(
+                || format!("bodies[{i}].mass.mass"),
+                m.mass,
+                Rule::NonNegative,
+            )?;
+            check_point(&format!("bodies[{i}].mass.cg"), m.cg)?;
+            check(
+                || format!("bodies[{i}].mass.inertia"),
+                m.inertia,
+                Rule::NonNegative,
+            )?;
+            out.push(
+                MassProperties::new(m.mass, vec2(m.cg), m.inertia)
+                    .map_err(|e| fault(format!("bodies[{i}].mass"), e.to_string()))?,
+            );
+        }
+        Ok(out)
+    }
+
+    fn linkage(&self) -> Result<PlanarLinkage> {
+        let n = self.bodies.len();
+        let mut b = PlanarBuilder::new();
+        for body in &self.bodies[1..] {
+            b.body(&body.name, body.angle);
+        }
+        for (j, joint) in self.joints.iter().enumerate() {
+            let f = |name: &str| format!("joints[{j}].{name}");
+            let (a, bb) = match *joint {
+                JointSpec::Revolute {
+                    a,
+                    point_a,
+                    b: jb,
+                    point_b,
+                } => {
+                    check_body(|| f("a"), a, n)?;
+                    check_body(|| f("b"), jb, n)?;
+                    check_point(&f("point_a"), point_a)?;
+                    check_point(&f("point_b"), point_b)?;
+                    b.revolute(BodyId(a), vec2(point_a), BodyId(jb), vec2(point_b));
+                    (a, jb)
+                }
+                JointSpec::Prismatic {
+                    a,
+                    point_a,
+                    direction,
+                    b: jb,
+                    point_b,
+                    slide,
+                } => {
+                    check_body(|| f("a"), a, n)?;
+                    check_body(|| f("b"), jb, n)?;
+                    check_point(&f("point_a"), point_a)?;
+                    check_point(&f("point_b"), point_b)?;
+                    check_direction(&f("direction"), direction)?;
+                    check(|| f("slide"), slide, Rule::Finite)?;
+                    b.prismatic(
+                        BodyId(a),
+                        vec2(point_a),
+                        vec2(direction),
+                        BodyId(jb),
+                        vec2(point_b),
+                        slide,
+                    );
+                    (a, jb)
+                }
+                JointSpec::Rolling {
+                    line,
+                    point,
+                    direction,
+                    disc,
+                    centre,
+                    radius,
+                    contact_at_zero,
+                } => {
+                    check_body(|| f("line"), line, n)?;
+                    check_body(|| f("disc"), disc, n)?;
+                    check_point(&f("point"), point)?;
+                    check_direction(&f("direction"), direction)?;
+                    check_point(&f("centre"), centre)?;
+                    check(|| f("radius"), radius, Rule::Positive)?;
+                    check(|| f("contact_at_zero"), contact_at_zero, Rule::Finite)?;
+                    b.rolling(
+                        BodyId(line),
+                        vec2(point),
+                        vec2(direction),
+                        BodyId(disc),
+                        vec2(centre),
+                        radius,
+                        contact_at_zero,
+                    );
+                    (line, disc)
+                }
+            };
+            if a == bb {
+                return Err(fault(f("b"), format!("joins body {a} to itself")));
+            }
+        }
+        let input = self.input;
+        if input.joint >= self.joints.len() {
+            return Err(fault(
+                "input.joint",
+                format!(
+                    "unknown joint index {} (there are {} joints)",
+                    input.joint,
+                    self.joints.len()
+                ),
+            ));
+        }
+        if matches!(self.joints[input.joint], JointSpec::Rolling { .. }) {
+            return Err(fault(
+                "input.joint",
+                "the input must be a revolute or prismatic pair",
+            ));
+        }
+        check(|| "input.theta".into(), input.theta, Rule::Finite)?;
+        b.input(crate::linkage::JointId(input.joint), input.theta);
+        b.options(self.solver_options()?);
+        let topology = b.topology();
+        if topology.mobility() != 1 {
+            return Err(fault("joints", topology.mobility_error().to_string()));
+        }
+        b.build().map_err(builder_fault)
+    }
+
+    fn solver_options(&self) -> Result<SolverOptions> {
+        let s = self.solver;
+        check(|| "solver.tolerance".into(), s.tolerance, Rule::Positive)?;
+        check(
+            || "solver.singular_ratio".into(),
+            s.singular_ratio,
+            Rule::Positive,
+        )?;
+        check(|| "solver.max_step".into(), s.max_step, Rule::Positive)?;
+        check(
+            || "solver.branch_tolerance".into(),
+            s.branch_tolerance,
+            Rule::Positive,
+        )?;
+        if s.max_iterations == 0 || s.max_iterations > MAX_NEWTON_ITERATIONS {
+            return Err(fault(
+                "solver.max_iterations",
+                format!(
+                    "must be 1 to {MAX_NEWTON_ITERATIONS}, got {}",
+                    s.max_iterations
+                ),
+            ));
+        }
+        Ok(SolverOptions {
+            tolerance: s.tolerance,
+            max_iterations: s.max_iterations,
+            singular_ratio: s.singular_ratio,
+            max_step: s.max_step,
+            branch_tolerance: s.branch_tolerance,
+        })
+    }
+
+    fn load(&self, i: usize, spec: &LoadSpec) -> Result<Box<dyn Load>> {
+        let n = self.bodies.len();
+        let f = |name: &str| format!("loads[{i}].{name}");
+        let wrap = |e: Error| fault(format!("loads[{i}]"), e.to_string());
+        Ok(match *spec {
+            LoadSpec::Gravity { g, slope } => {
+                check(|| f("g"), g, Rule::NonNegative)?;
+                check(|| f("slope"), slope, Rule::Finite)?;
+                Box::new(Gravity::on_slope(g, slope).map_err(wrap)?)
+            }
+            LoadSpec::Torque { on, reaction, law } => {
+                check_body(|| f("on"), on, n)?;
+                check_body(|| f("reaction"), reaction, n)?;
+                if on == reaction {
+                    return Err(fault(
+                        f("reaction"),
+                        format!("must differ from `on` ({on})"),
+                    ));
+                }
+                let law = match law {
+                    TorqueLawSpec::Constant { torque } => {
+                        check(|| f("law.torque"), torque, Rule::Finite)?;
+                        TorqueLaw::Constant(torque)
+                    }
+                    TorqueLawSpec::MotorLine {
+                        stall_torque,
+                        no_load_speed,
+                    } => {
+                        check(|| f("law.stall_torque"), stall_torque, Rule::Finite)?;
+                        check(|| f("law.no_load_speed"), no_load_speed, Rule::Positive)?;
+                        TorqueLaw::MotorLine {
+                            stall_torque,
+                            no_load_speed,
+                        }
+                    }
+                };
+                Box::new(Torque::new(on, reaction, law).map_err(wrap)?)
+            }
+            LoadSpec::PointForce { body, point, force } => {
+                check_body(|| f("body"), body, n)?;
+                check_point(&f("point"), point)?;
+                check_point(&f("force"), force)?;
+                Box::new(PointForce {
+                    body,
+                    point: vec2(point),
+                    force: vec2(force),
+                })
+            }
+            LoadSpec::SpringDamper {
+                a,
+                b,
+                stiffness,
+                free_length,
+                damping,
+            } => {
+                check_body(|| f("a.body"), a.body, n)?;
+                check_point(&f("a.point"), a.point)?;
+                check_body(|| f("b.body"), b.body, n)?;
+                check_point(&f("b.point"), b.point)?;
+                check(|| f("stiffness"), stiffness, Rule::NonNegative)?;
+                check(|| f("free_length"), free_length, Rule::NonNegative)?;
+                check(|| f("damping"), damping, Rule::NonNegative)?;
+                Box::new(
+                    SpringDamper::new(
+                        (a.body, vec2(a.point)),
+                        (b.body, vec2(b.point)),
+                        stiffness,
+                        free_length,
+                        damping,
+                    )
+                    .map_err(wrap)?,
+                )
+            }
+            LoadSpec::TorsionSpringDamper {
+                a,
+                b,
+                stiffness,
+                rest_angle,
+                damping,
+            } => {
+                check_body(|| f("a"), a, n)?;
+                check_body(|| f("b"), b, n)?;
+                if a == b {
+                    return Err(fault(f("b"), format!("must differ from `a` ({a})")));
+                }
+                check(|| f("stiffness"), stiffness, Rule::NonNegative)?;
+                check(|| f("rest_angle"), rest_angle, Rule::Finite)?;
+                check(|| f("damping"), damping, Rule::NonNegative)?;
+                Box::new(TorsionSpringDamper {
+                    a,
+                    b,
+                    stiffness,
+                    rest_angle,
+                    damping,
+                })
+            }
+        })
+    }
+
+    /// The initial state, validated.
+    fn initial_state(&self) -> Result<InitialState> {
+        let s = self.initial;
+        check(|| "initial.t".into(), s.t, Rule::Finite)?;
+        check(|| "initial.theta".into(), s.theta, Rule::Finite)?;
+        check(|| "initial.omega".into(), s.omega, Rule::Finite)?;
+        let offset = (s.theta - self.input.theta).abs();
+        if offset > MAX_INITIAL_OFFSET || offset / self.solver.max_step > MAX_MARCH_STEPS {
+            return Err(fault(
+                "initial.theta",
+                format!(
+                    "lies {offset} from input.theta: at most {MAX_INITIAL_OFFSET} and {MAX_MARCH_STEPS} solver steps (solver.max_step)"
+                ),
+            ));
+        }
+        Ok(InitialState {
+            t: s.t,
+            theta: s.theta,
+            omega: s.omega,
+        })
+    }
+
+    /// The run settings, validated.
+    fn simulation_options(&self) -> Result<SimulationOptions> {
+        let r = self.run;
+        check(|| "run.duration".into(), r.duration, Rule::NonNegative)?;
+        check(
+            || "run.output_interval".into(),
+            r.output_interval,
+            Rule::Positive,
+        )?;
+        let method = match r.integrator {
+            IntegratorSpec::Dopri5 {
+                rtol,
+                atol,
+                max_step,
+                max_steps,
+            } => {
+                check(|| "run.integrator.rtol".into(), rtol, Rule::NonNegative)?;
+                check(|| "run.integrator.atol[0]".into(), atol[0], Rule::Positive)?;
+                check(|| "run.integrator.atol[1]".into(), atol[1], Rule::Positive)?;
+                if let Some(h) = max_step {
+                    check(|| "run.integrator.max_step".into(), h, Rule::Positive)?;
+                }
+                Method::Dopri5(Dopri5Options {
+                    rtol,
+                    atol,
+                    max_step: max_step.unwrap_or(f64::INFINITY),
+                    max_steps,
+                    ..Default::default()
+                })
+            }
+            IntegratorSpec::Rk4 { step, max_steps } => {
+                check(|| "run.integrator.step".into(), step, Rule::Positive)?;
+                Method::Rk4(Rk4Options {
+                    step,
+                    max_steps,
+                    ..Default::default()
+                })
+            }
+        };
+        Ok(SimulationOptions {
+            duration: r.duration,
+            output_interval: r.output_interval,
+            method,
+        })
+    }
+}

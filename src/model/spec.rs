@@ -1,0 +1,333 @@
+//! The data of a model file, as plain serde types. `docs/model-file.md` describes every
+//! field; this module is its Rust mirror.
+
+use serde::{Deserialize, Serialize};
+
+/// The model-file format version this crate reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A whole model file: a generic planar linkage, its mass properties and loads, the
+/// initial state and the run settings.
+///
+/// Body indices are positions in [`ModelFile::bodies`]; entry 0 is the ground.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Format version; must be [`FORMAT_VERSION`].
+    pub version: u32,
+    /// A free-text name. Default empty.
+    #[serde(default)]
+    pub name: String,
+    /// The bodies, the ground first.
+    pub bodies: Vec<BodySpec>,
+    /// The pairs between bodies (a multiple joint of k bodies is k − 1 revolute pairs).
+    pub joints: Vec<JointSpec>,
+    /// The input joint and the input of the approximate pose.
+    pub input: InputSpec,
+    /// Position-solver settings. Default: the solver's defaults.
+    #[serde(default)]
+    pub solver: SolverSpec,
+    /// Loads. Default none.
+    #[serde(default)]
+    pub loads: Vec<LoadSpec>,
+    /// Initial state.
+    pub initial: InitialSpec,
+    /// Run settings. Default: 1 s at 1 ms with DOPRI5 defaults.
+    #[serde(default)]
+    pub run: RunSpec,
+}
+
+/// One body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Name, for reports.
+    pub name: String,
+    /// Approximate absolute angle in the reference pose, rad (0 for the ground). Default 0.
+    #[serde(default)]
+    pub angle: f64,
+    /// Mass properties; absent for a massless body (and for the ground).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<MassSpec>,
+}
+
+/// Mass properties of a body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MassSpec {
+    /// Mass, kg, ≥ 0.
+    pub mass: f64,
+    /// Centre of gravity in the body frame, m.
+    pub cg: [f64; 2],
+    /// Centroidal moment of inertia, kg·m², ≥ 0.
+    pub inertia: f64,
+}
+
+/// A pair between two bodies; points in the bodies' own frames, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum JointSpec {
+    /// Revolute pair: `point_a` on body `a` and `point_b` on body `b` coincide.
+    Revolute {
+        /// Body index a.
+        a: usize,
+        /// Point on a, m.
+        point_a: [f64; 2],
+        /// Body index b.
+        b: usize,
+        /// Point on b, m.
+        point_b: [f64; 2],
+    },
+    /// Prismatic pair: `point_b` of `b` slides on the line through `point_a` of `a` with
+    /// `direction` (a's frame, normalised on reading); `slide` is the approximate
+    /// displacement in the reference pose, m.
+    Prismatic {
+        /// Guide body index a.
+        a: usize,
+        /// Point of the guide line on a, m.
+        point_a: [f64; 2],
+        /// Direction of the guide line in a's frame (non-zero).
+        direction: [f64; 2],
+        /// Slider body index b.
+        b: usize,
+        /// Point on b that slides on the line, m.
+        point_b: [f64; 2],
+        /// Approximate displacement along the line in the reference pose, m.
+        slide: f64,
+    },
+    /// Rolling without slip of a disc on a straight line.
+    Rolling {
+        /// Body index of the line.
+        line: usize,
+        /// A point of the line, in the line body's frame, m.
+        point: [f64; 2],
+        /// Direction of the line (non-zero); the disc lies on its left.
+        direction: [f64; 2],
+        /// Body index of the disc.
+        disc: usize,
+        /// Disc centre in the disc's frame, m.
+        centre: [f64; 2],
+        /// Disc radius, m, > 0.
+        radius: f64,
+        /// Contact position along the line when the relative angle is 0, m.
+        contact_at_zero: f64,
+    },
+}
+
+/// The input.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    /// Index in `joints` of the input pair (revolute: θ = φ_b − φ_a, rad; prismatic: the
+    /// slide, m).
+    pub joint: usize,
+    /// Input of the approximate pose given by the bodies' angles, rad (or m).
+    pub theta: f64,
+}
+
+/// Position-solver settings ([`SolverOptions`](crate::SolverOptions)); defaults per field.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverSpec {
+    /// Relative loop residual accepted as closed. Default 1e-13.
+    pub tolerance: f64,
+    /// Newton iterations. Default 50.
+    pub max_iterations: usize,
+    /// Pivot ratio beyond which a pose is a dead point. Default 1e9.
+    pub singular_ratio: f64,
+    /// Largest input change per continuation step, rad (or m). Default 0.2.
+    pub max_step: f64,
+    /// Branch-jump tolerance, a fraction of the predicted change. Default 0.5.
+    pub branch_tolerance: f64,
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        let o = crate::SolverOptions::default();
+        Self {
+            tolerance: o.tolerance,
+            max_iterations: o.max_iterations,
+            singular_ratio: o.singular_ratio,
+            max_step: o.max_step,
+            branch_tolerance: o.branch_tolerance,
+        }
+    }
+}
+
+/// A body and a point on it (body frame, m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyPointSpec {
+    /// Body index.
+    pub body: usize,
+    /// Point in the body frame, m.
+    pub point: [f64; 2],
+}
+
+/// A load, every kind of [`crate::eom`] that is data.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LoadSpec {
+    /// Uniform gravity of magnitude `g` (m/s², ≥ 0) on a slope `slope` (rad, downhill for
+    /// > 0; default 0): [`Gravity::on_slope`](crate::Gravity::on_slope).
+    Gravity {
+        /// Magnitude, m/s².
+        g: f64,
+        /// Slope angle, rad. Default 0.
+        #[serde(default)]
+        slope: f64,
+    },
+    /// A torque on body `on` reacting on body `reaction` ([`Torque`](crate::Torque)).
+    Torque {
+        /// Body the torque acts on.
+        on: usize,
+        /// Body that takes the reaction.
+        reaction: usize,
+        /// The torque law.
+        law: TorqueLawSpec,
+    },
+    /// A constant force (ground frame, N) at a body point ([`PointForce`](crate::PointForce)).
+    PointForce {
+        /// Body index.
+        body: usize,
+        /// Point in the body frame, m.
+        point: [f64; 2],
+        /// Force, N.
+        force: [f64; 2],
+    },
+    /// A linear spring and damper between two body points
+    /// ([`SpringDamper`](crate::SpringDamper)).
+    SpringDamper {
+        /// First end.
+        a: BodyPointSpec,
+        /// Second end.
+        b: BodyPointSpec,
+        /// Stiffness, N/m, ≥ 0.
+        stiffness: f64,
+        /// Free length, m, ≥ 0.
+        free_length: f64,
+        /// Viscous coefficient, N·s/m, ≥ 0. Default 0.
+        #[serde(default)]
+        damping: f64,
+    },
+    /// A torsional spring and damper between bodies a and b
+    /// ([`TorsionSpringDamper`](crate::TorsionSpringDamper)).
+    TorsionSpringDamper {
+        /// Body a.
+        a: usize,
+        /// Body b.
+        b: usize,
+        /// Stiffness, N·m/rad, ≥ 0.
+        stiffness: f64,
+        /// Relative rest angle φ_b − φ_a, rad. Default 0.
+        #[serde(default)]
+        rest_angle: f64,
+        /// Viscous coefficient, N·m·s/rad, ≥ 0. Default 0.
+        #[serde(default)]
+        damping: f64,
+    },
+}
+
+/// A torque law that is data ([`TorqueLaw`](crate::TorqueLaw) without closures).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TorqueLawSpec {
+    /// T constant, N·m.
+    Constant {
+        /// Torque, N·m.
+        torque: f64,
+    },
+    /// T = T₀(1 − ω/ω₀), ω the relative speed of the two bodies.
+    MotorLine {
+        /// Stall torque T₀, N·m.
+        stall_torque: f64,
+        /// No-load speed ω₀, rad/s, > 0.
+        no_load_speed: f64,
+    },
+}
+
+/// The initial state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Start time, s. Default 0.
+    #[serde(default)]
+    pub t: f64,
+    /// Input θ₀, rad (or m); within 10⁴ of `input.theta`.
+    pub theta: f64,
+    /// Input rate θ̇₀, rad/s (or m/s). Default 0.
+    #[serde(default)]
+    pub omega: f64,
+}
+
+/// Run settings; defaults per field.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunSpec {
+    /// Duration, s, ≥ 0. Default 1.
+    pub duration: f64,
+    /// Output interval, s, > 0. Default 0.001.
+    pub output_interval: f64,
+    /// Integrator. Default DOPRI5 with its defaults.
+    pub integrator: IntegratorSpec,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        Self {
+            duration: 1.0,
+            output_interval: 1e-3,
+            integrator: IntegratorSpec::default(),
+        }
+    }
+}
+
+/// The integrator and its settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
+pub enum IntegratorSpec {
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5 {
+        /// Relative tolerance, ≥ 0. Default 1e-9.
+        #[serde(default = "default_rtol")]
+        rtol: f64,
+        /// Absolute tolerances of θ and θ̇, > 0. Default \[1e-12, 1e-12\].
+        #[serde(default = "default_atol")]
+        atol: [f64; 2],
+        /// Largest step, s, > 0; absent = unbounded.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_step: Option<f64>,
+        /// Most steps. Default 1 000 000.
+        #[serde(default = "default_max_steps")]
+        max_steps: usize,
+    },
+    /// Fixed-step classical Runge–Kutta 4.
+    Rk4 {
+        /// Step, s, > 0.
+        step: f64,
+        /// Most steps. Default 1 000 000.
+        #[serde(default = "default_max_steps")]
+        max_steps: usize,
+    },
+}
+
+impl Default for IntegratorSpec {
+    fn default() -> Self {
+        IntegratorSpec::Dopri5 {
+            rtol: default_rtol(),
+            atol: default_atol(),
+            max_step: None,
+            max_steps: default_max_steps(),
+        }
+    }
+}
+
+fn default_rtol() -> f64 {
+    crate::integrate::Dopri5Options::default().rtol
+}
+fn default_atol() -> [f64; 2] {
+    crate::integrate::Dopri5Options::default().atol
+}
+fn default_max_steps() -> usize {
+    crate::integrate::Dopri5Options::default().max_steps
+}
