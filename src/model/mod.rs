@@ -22,8 +22,10 @@
 mod spec;
 
 pub use spec::{
-    BodyPointSpec, BodySpec, InitialSpec, InputSpec, IntegratorSpec, JointSpec, LoadSpec, MassSpec,
-    ModelFile, RunSpec, SolverSpec, TorqueLawSpec, FORMAT_VERSION,
+    BodyPointSpec, BodySpec, ConstantTorqueSpec, Dopri5Spec, GravitySpec, InitialSpec, InputSpec,
+    IntegratorSpec, JointSpec, LoadSpec, MassSpec, ModelFile, MotorLineSpec, PointForceSpec,
+    PrismaticSpec, RevoluteSpec, Rk4Spec, RollingSpec, RunSpec, SolverSpec, SpringDamperSpec,
+    TorqueLawSpec, TorqueSpec, TorsionSpringDamperSpec, FORMAT_VERSION,
 };
 
 use crate::eom::{
@@ -158,6 +160,54 @@ fn builder_fault(e: Error) -> Error {
     fault(field, message)
 }
 
+/// Joins JSON path segments: `a` + `b` → `a.b`, `a` + `[1]` → `a[1]`.
+fn join_path(base: &str, rest: &str) -> String {
+    if base.is_empty() {
+        rest.to_string()
+    } else if rest.starts_with('[') {
+        format!("{base}{rest}")
+    } else {
+        format!("{base}.{rest}")
+    }
+}
+
+/// Names the field of a serde error at `path` (serde_path_to_error's, `.` for the top).
+fn deserialize_fault(path: &str, message: String) -> Error {
+    let mut base = if path == "." {
+        String::new()
+    } else {
+        path.to_string()
+    };
+    let mut message = message;
+    // A tagged object reports the path inside it as "at `inner`: message".
+    while let Some(rest) = message.strip_prefix(spec::AT) {
+        let Some((inner, tail)) = rest.split_once("`: ") else {
+            break;
+        };
+        base = join_path(&base, inner);
+        message = tail.to_string();
+    }
+    // serde names a missing field in the message, at its parent's path; an unknown field
+    // is already the last segment of the path.
+    let quoted = |marker: &str| {
+        message
+            .strip_prefix(marker)
+            .and_then(|r| r.split('`').next())
+            .map(str::to_string)
+    };
+    if let Some(name) = quoted("missing field `") {
+        base = join_path(&base, &name);
+    } else if let Some(name) = quoted("unknown field `") {
+        if !base.ends_with(&name) {
+            base = join_path(&base, &name);
+        }
+    }
+    if base.is_empty() {
+        base = "(top level)".into();
+    }
+    fault(base, message)
+}
+
 impl ModelFile {
     /// Reads and validates a model file from JSON text.
     ///
@@ -202,32 +252,7 @@ impl ModelFile {
         }
         let file: ModelFile = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            let base = if path == "." { String::new() } else { path };
-            let join = |name: &str| {
-                if base.is_empty() {
-                    name.to_string()
-                } else {
-                    format!("{base}.{name}")
-                }
-            };
-            // serde names a missing or unknown field in the message, at its parent's path.
-            let named = |marker: &str| {
-                inner
-                    .strip_prefix(marker)
-                    .and_then(|r| r.split('`').next())
-                    .map(join)
-            };
-            let field = named("missing field `")
-                .or_else(|| named("unknown field `"))
-                .unwrap_or_else(|| {
-                    if base.is_empty() {
-                        "(top level)".into()
-                    } else {
-                        base.clone()
-                    }
-                });
-            fault(field, inner)
+            deserialize_fault(&path, e.into_inner().to_string())
         })?;
         file.build()?;
         Ok(file)
@@ -348,12 +373,12 @@ impl ModelFile {
         for (j, joint) in self.joints.iter().enumerate() {
             let f = |name: &str| format!("joints[{j}].{name}");
             let (a, bb) = match *joint {
-                JointSpec::Revolute {
+                JointSpec::Revolute(RevoluteSpec {
                     a,
                     point_a,
                     b: jb,
                     point_b,
-                } => {
+                }) => {
                     check_body(|| f("a"), a, n)?;
                     check_body(|| f("b"), jb, n)?;
                     check_point(&f("point_a"), point_a)?;
@@ -361,14 +386,14 @@ impl ModelFile {
                     b.revolute(BodyId(a), vec2(point_a), BodyId(jb), vec2(point_b));
                     (a, jb)
                 }
-                JointSpec::Prismatic {
+                JointSpec::Prismatic(PrismaticSpec {
                     a,
                     point_a,
                     direction,
                     b: jb,
                     point_b,
                     slide,
-                } => {
+                }) => {
                     check_body(|| f("a"), a, n)?;
                     check_body(|| f("b"), jb, n)?;
                     check_point(&f("point_a"), point_a)?;
@@ -385,7 +410,7 @@ impl ModelFile {
                     );
                     (a, jb)
                 }
-                JointSpec::Rolling {
+                JointSpec::Rolling(RollingSpec {
                     line,
                     point,
                     direction,
@@ -393,7 +418,7 @@ impl ModelFile {
                     centre,
                     radius,
                     contact_at_zero,
-                } => {
+                }) => {
                     check_body(|| f("line"), line, n)?;
                     check_body(|| f("disc"), disc, n)?;
                     check_point(&f("point"), point)?;
@@ -428,7 +453,7 @@ impl ModelFile {
                 ),
             ));
         }
-        if matches!(self.joints[input.joint], JointSpec::Rolling { .. }) {
+        if matches!(self.joints[input.joint], JointSpec::Rolling(_)) {
             return Err(fault(
                 "input.joint",
                 "the input must be a revolute or prismatic pair",
@@ -481,12 +506,12 @@ impl ModelFile {
         let f = |name: &str| format!("loads[{i}].{name}");
         let wrap = |e: Error| fault(format!("loads[{i}]"), e.to_string());
         Ok(match *spec {
-            LoadSpec::Gravity { g, slope } => {
+            LoadSpec::Gravity(GravitySpec { g, slope }) => {
                 check(|| f("g"), g, Rule::NonNegative)?;
                 check(|| f("slope"), slope, Rule::Finite)?;
                 Box::new(Gravity::on_slope(g, slope).map_err(wrap)?)
             }
-            LoadSpec::Torque { on, reaction, law } => {
+            LoadSpec::Torque(TorqueSpec { on, reaction, law }) => {
                 check_body(|| f("on"), on, n)?;
                 check_body(|| f("reaction"), reaction, n)?;
                 if on == reaction {
@@ -496,14 +521,14 @@ impl ModelFile {
                     ));
                 }
                 let law = match law {
-                    TorqueLawSpec::Constant { torque } => {
+                    TorqueLawSpec::Constant(ConstantTorqueSpec { torque }) => {
                         check(|| f("law.torque"), torque, Rule::Finite)?;
                         TorqueLaw::Constant(torque)
                     }
-                    TorqueLawSpec::MotorLine {
+                    TorqueLawSpec::MotorLine(MotorLineSpec {
                         stall_torque,
                         no_load_speed,
-                    } => {
+                    }) => {
                         check(|| f("law.stall_torque"), stall_torque, Rule::Finite)?;
                         check(|| f("law.no_load_speed"), no_load_speed, Rule::Positive)?;
                         TorqueLaw::MotorLine {
@@ -514,7 +539,7 @@ impl ModelFile {
                 };
                 Box::new(Torque::new(on, reaction, law).map_err(wrap)?)
             }
-            LoadSpec::PointForce { body, point, force } => {
+            LoadSpec::PointForce(PointForceSpec { body, point, force }) => {
                 check_body(|| f("body"), body, n)?;
                 check_point(&f("point"), point)?;
                 check_point(&f("force"), force)?;
@@ -524,13 +549,13 @@ impl ModelFile {
                     force: vec2(force),
                 })
             }
-            LoadSpec::SpringDamper {
+            LoadSpec::SpringDamper(SpringDamperSpec {
                 a,
                 b,
                 stiffness,
                 free_length,
                 damping,
-            } => {
+            }) => {
                 check_body(|| f("a.body"), a.body, n)?;
                 check_point(&f("a.point"), a.point)?;
                 check_body(|| f("b.body"), b.body, n)?;
@@ -549,13 +574,13 @@ impl ModelFile {
                     .map_err(wrap)?,
                 )
             }
-            LoadSpec::TorsionSpringDamper {
+            LoadSpec::TorsionSpringDamper(TorsionSpringDamperSpec {
                 a,
                 b,
                 stiffness,
                 rest_angle,
                 damping,
-            } => {
+            }) => {
                 check_body(|| f("a"), a, n)?;
                 check_body(|| f("b"), b, n)?;
                 if a == b {
@@ -586,7 +611,7 @@ impl ModelFile {
             return Err(fault(
                 "initial.theta",
                 format!(
-                    "lies {offset} from input.theta: at most {MAX_INITIAL_OFFSET} and {MAX_MARCH_STEPS} solver steps (solver.max_step)"
+                    "lies {offset:e} from input.theta: at most {MAX_INITIAL_OFFSET} and {MAX_MARCH_STEPS} solver steps (solver.max_step)"
                 ),
             ));
         }
@@ -607,12 +632,12 @@ impl ModelFile {
             Rule::Positive,
         )?;
         let method = match r.integrator {
-            IntegratorSpec::Dopri5 {
+            IntegratorSpec::Dopri5(Dopri5Spec {
                 rtol,
                 atol,
                 max_step,
                 max_steps,
-            } => {
+            }) => {
                 check(|| "run.integrator.rtol".into(), rtol, Rule::NonNegative)?;
                 check(|| "run.integrator.atol[0]".into(), atol[0], Rule::Positive)?;
                 check(|| "run.integrator.atol[1]".into(), atol[1], Rule::Positive)?;
@@ -627,7 +652,7 @@ impl ModelFile {
                     ..Default::default()
                 })
             }
-            IntegratorSpec::Rk4 { step, max_steps } => {
+            IntegratorSpec::Rk4(Rk4Spec { step, max_steps }) => {
                 check(|| "run.integrator.step".into(), step, Rule::Positive)?;
                 Method::Rk4(Rk4Options {
                     step,

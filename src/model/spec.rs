@@ -1,7 +1,8 @@
 //! The data of a model file, as plain serde types. `docs/model-file.md` describes every
 //! field; this module is its Rust mirror.
 
-use serde::{Deserialize, Serialize};
+use serde::de::{DeserializeOwned, Error as _};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// The model-file format version this crate reads and writes.
 pub const FORMAT_VERSION: u32 = 1;
@@ -64,54 +65,83 @@ pub struct MassSpec {
 }
 
 /// A pair between two bodies; points in the bodies' own frames, m.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum JointSpec {
     /// Revolute pair: `point_a` on body `a` and `point_b` on body `b` coincide.
-    Revolute {
-        /// Body index a.
-        a: usize,
-        /// Point on a, m.
-        point_a: [f64; 2],
-        /// Body index b.
-        b: usize,
-        /// Point on b, m.
-        point_b: [f64; 2],
-    },
+    Revolute(RevoluteSpec),
     /// Prismatic pair: `point_b` of `b` slides on the line through `point_a` of `a` with
     /// `direction` (a's frame, normalised on reading); `slide` is the approximate
     /// displacement in the reference pose, m.
-    Prismatic {
-        /// Guide body index a.
-        a: usize,
-        /// Point of the guide line on a, m.
-        point_a: [f64; 2],
-        /// Direction of the guide line in a's frame (non-zero).
-        direction: [f64; 2],
-        /// Slider body index b.
-        b: usize,
-        /// Point on b that slides on the line, m.
-        point_b: [f64; 2],
-        /// Approximate displacement along the line in the reference pose, m.
-        slide: f64,
-    },
+    Prismatic(PrismaticSpec),
     /// Rolling without slip of a disc on a straight line.
-    Rolling {
-        /// Body index of the line.
-        line: usize,
-        /// A point of the line, in the line body's frame, m.
-        point: [f64; 2],
-        /// Direction of the line (non-zero); the disc lies on its left.
-        direction: [f64; 2],
-        /// Body index of the disc.
-        disc: usize,
-        /// Disc centre in the disc's frame, m.
-        centre: [f64; 2],
-        /// Disc radius, m, > 0.
-        radius: f64,
-        /// Contact position along the line when the relative angle is 0, m.
-        contact_at_zero: f64,
-    },
+    Rolling(RollingSpec),
+}
+
+impl<'de> Deserialize<'de> for JointSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (tag, value) = split_tag(d, "kind", &["revolute", "prismatic", "rolling"])?;
+        Ok(match tag.as_str() {
+            "revolute" => JointSpec::Revolute(inner(value)?),
+            "prismatic" => JointSpec::Prismatic(inner(value)?),
+            "rolling" => JointSpec::Rolling(inner(value)?),
+            _ => return Err(D::Error::custom(format!("{AT}{tag}`: unknown variant"))),
+        })
+    }
+}
+
+/// Revolute pair: `point_a` on body `a` and `point_b` on body `b` coincide.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RevoluteSpec {
+    /// Body index a.
+    pub a: usize,
+    /// Point on a, m.
+    pub point_a: [f64; 2],
+    /// Body index b.
+    pub b: usize,
+    /// Point on b, m.
+    pub point_b: [f64; 2],
+}
+
+/// Prismatic pair: `point_b` of `b` slides on the line through `point_a` of `a` with
+/// `direction` (a's frame, normalised on reading); `slide` is the approximate
+/// displacement in the reference pose, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrismaticSpec {
+    /// Guide body index a.
+    pub a: usize,
+    /// Point of the guide line on a, m.
+    pub point_a: [f64; 2],
+    /// Direction of the guide line in a's frame (non-zero).
+    pub direction: [f64; 2],
+    /// Slider body index b.
+    pub b: usize,
+    /// Point on b that slides on the line, m.
+    pub point_b: [f64; 2],
+    /// Approximate displacement along the line in the reference pose, m.
+    pub slide: f64,
+}
+
+/// Rolling without slip of a disc on a straight line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollingSpec {
+    /// Body index of the line.
+    pub line: usize,
+    /// A point of the line, in the line body's frame, m.
+    pub point: [f64; 2],
+    /// Direction of the line (non-zero); the disc lies on its left.
+    pub direction: [f64; 2],
+    /// Body index of the disc.
+    pub disc: usize,
+    /// Disc centre in the disc's frame, m.
+    pub centre: [f64; 2],
+    /// Disc radius, m, > 0.
+    pub radius: f64,
+    /// Contact position along the line when the relative angle is 0, m.
+    pub contact_at_zero: f64,
 }
 
 /// The input.
@@ -165,85 +195,158 @@ pub struct BodyPointSpec {
 }
 
 /// A load, every kind of [`crate::eom`] that is data.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
 pub enum LoadSpec {
     /// Uniform gravity of magnitude `g` (m/s², ≥ 0) on a slope `slope` (rad, downhill for
     /// > 0; default 0): [`Gravity::on_slope`](crate::Gravity::on_slope).
-    Gravity {
-        /// Magnitude, m/s².
-        g: f64,
-        /// Slope angle, rad. Default 0.
-        #[serde(default)]
-        slope: f64,
-    },
+    Gravity(GravitySpec),
     /// A torque on body `on` reacting on body `reaction` ([`Torque`](crate::Torque)).
-    Torque {
-        /// Body the torque acts on.
-        on: usize,
-        /// Body that takes the reaction.
-        reaction: usize,
-        /// The torque law.
-        law: TorqueLawSpec,
-    },
+    Torque(TorqueSpec),
     /// A constant force (ground frame, N) at a body point ([`PointForce`](crate::PointForce)).
-    PointForce {
-        /// Body index.
-        body: usize,
-        /// Point in the body frame, m.
-        point: [f64; 2],
-        /// Force, N.
-        force: [f64; 2],
-    },
+    PointForce(PointForceSpec),
     /// A linear spring and damper between two body points
     /// ([`SpringDamper`](crate::SpringDamper)).
-    SpringDamper {
-        /// First end.
-        a: BodyPointSpec,
-        /// Second end.
-        b: BodyPointSpec,
-        /// Stiffness, N/m, ≥ 0.
-        stiffness: f64,
-        /// Free length, m, ≥ 0.
-        free_length: f64,
-        /// Viscous coefficient, N·s/m, ≥ 0. Default 0.
-        #[serde(default)]
-        damping: f64,
-    },
+    SpringDamper(SpringDamperSpec),
     /// A torsional spring and damper between bodies a and b
     /// ([`TorsionSpringDamper`](crate::TorsionSpringDamper)).
-    TorsionSpringDamper {
-        /// Body a.
-        a: usize,
-        /// Body b.
-        b: usize,
-        /// Stiffness, N·m/rad, ≥ 0.
-        stiffness: f64,
-        /// Relative rest angle φ_b − φ_a, rad. Default 0.
-        #[serde(default)]
-        rest_angle: f64,
-        /// Viscous coefficient, N·m·s/rad, ≥ 0. Default 0.
-        #[serde(default)]
-        damping: f64,
-    },
+    TorsionSpringDamper(TorsionSpringDamperSpec),
+}
+
+impl<'de> Deserialize<'de> for LoadSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (tag, value) = split_tag(
+            d,
+            "type",
+            &[
+                "gravity",
+                "torque",
+                "point_force",
+                "spring_damper",
+                "torsion_spring_damper",
+            ],
+        )?;
+        Ok(match tag.as_str() {
+            "gravity" => LoadSpec::Gravity(inner(value)?),
+            "torque" => LoadSpec::Torque(inner(value)?),
+            "point_force" => LoadSpec::PointForce(inner(value)?),
+            "spring_damper" => LoadSpec::SpringDamper(inner(value)?),
+            "torsion_spring_damper" => LoadSpec::TorsionSpringDamper(inner(value)?),
+            _ => return Err(D::Error::custom(format!("{AT}{tag}`: unknown variant"))),
+        })
+    }
+}
+
+/// Uniform gravity of magnitude `g` (m/s², ≥ 0) on a slope `slope` (rad, downhill for
+/// > 0; default 0): [`Gravity::on_slope`](crate::Gravity::on_slope).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GravitySpec {
+    /// Magnitude, m/s².
+    pub g: f64,
+    /// Slope angle, rad. Default 0.
+    #[serde(default)]
+    pub slope: f64,
+}
+
+/// A torque on body `on` reacting on body `reaction` ([`Torque`](crate::Torque)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorqueSpec {
+    /// Body the torque acts on.
+    pub on: usize,
+    /// Body that takes the reaction.
+    pub reaction: usize,
+    /// The torque law.
+    pub law: TorqueLawSpec,
+}
+
+/// A constant force (ground frame, N) at a body point ([`PointForce`](crate::PointForce)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointForceSpec {
+    /// Body index.
+    pub body: usize,
+    /// Point in the body frame, m.
+    pub point: [f64; 2],
+    /// Force, N.
+    pub force: [f64; 2],
+}
+
+/// A linear spring and damper between two body points
+/// ([`SpringDamper`](crate::SpringDamper)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringDamperSpec {
+    /// First end.
+    pub a: BodyPointSpec,
+    /// Second end.
+    pub b: BodyPointSpec,
+    /// Stiffness, N/m, ≥ 0.
+    pub stiffness: f64,
+    /// Free length, m, ≥ 0.
+    pub free_length: f64,
+    /// Viscous coefficient, N·s/m, ≥ 0. Default 0.
+    #[serde(default)]
+    pub damping: f64,
+}
+
+/// A torsional spring and damper between bodies a and b
+/// ([`TorsionSpringDamper`](crate::TorsionSpringDamper)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorsionSpringDamperSpec {
+    /// Body a.
+    pub a: usize,
+    /// Body b.
+    pub b: usize,
+    /// Stiffness, N·m/rad, ≥ 0.
+    pub stiffness: f64,
+    /// Relative rest angle φ_b − φ_a, rad. Default 0.
+    #[serde(default)]
+    pub rest_angle: f64,
+    /// Viscous coefficient, N·m·s/rad, ≥ 0. Default 0.
+    #[serde(default)]
+    pub damping: f64,
 }
 
 /// A torque law that is data ([`TorqueLaw`](crate::TorqueLaw) without closures).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum TorqueLawSpec {
     /// T constant, N·m.
-    Constant {
-        /// Torque, N·m.
-        torque: f64,
-    },
+    Constant(ConstantTorqueSpec),
     /// T = T₀(1 − ω/ω₀), ω the relative speed of the two bodies.
-    MotorLine {
-        /// Stall torque T₀, N·m.
-        stall_torque: f64,
-        /// No-load speed ω₀, rad/s, > 0.
-        no_load_speed: f64,
-    },
+    MotorLine(MotorLineSpec),
+}
+
+impl<'de> Deserialize<'de> for TorqueLawSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (tag, value) = split_tag(d, "kind", &["constant", "motor_line"])?;
+        Ok(match tag.as_str() {
+            "constant" => TorqueLawSpec::Constant(inner(value)?),
+            "motor_line" => TorqueLawSpec::MotorLine(inner(value)?),
+            _ => return Err(D::Error::custom(format!("{AT}{tag}`: unknown variant"))),
+        })
+    }
+}
+
+/// T constant, N·m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstantTorqueSpec {
+    /// Torque, N·m.
+    pub torque: f64,
+}
+
+/// T = T₀(1 − ω/ω₀), ω the relative speed of the two bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorLineSpec {
+    /// Stall torque T₀, N·m.
+    pub stall_torque: f64,
+    /// No-load speed ω₀, rad/s, > 0.
+    pub no_load_speed: f64,
 }
 
 /// The initial state.
@@ -283,42 +386,63 @@ impl Default for RunSpec {
 }
 
 /// The integrator and its settings.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
 pub enum IntegratorSpec {
     /// Adaptive Dormand–Prince 5(4).
-    Dopri5 {
-        /// Relative tolerance, ≥ 0. Default 1e-9.
-        #[serde(default = "default_rtol")]
-        rtol: f64,
-        /// Absolute tolerances of θ and θ̇, > 0. Default \[1e-12, 1e-12\].
-        #[serde(default = "default_atol")]
-        atol: [f64; 2],
-        /// Largest step, s, > 0; absent = unbounded.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        max_step: Option<f64>,
-        /// Most steps. Default 1 000 000.
-        #[serde(default = "default_max_steps")]
-        max_steps: usize,
-    },
+    Dopri5(Dopri5Spec),
     /// Fixed-step classical Runge–Kutta 4.
-    Rk4 {
-        /// Step, s, > 0.
-        step: f64,
-        /// Most steps. Default 1 000 000.
-        #[serde(default = "default_max_steps")]
-        max_steps: usize,
-    },
+    Rk4(Rk4Spec),
+}
+
+impl<'de> Deserialize<'de> for IntegratorSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let (tag, value) = split_tag(d, "method", &["dopri5", "rk4"])?;
+        Ok(match tag.as_str() {
+            "dopri5" => IntegratorSpec::Dopri5(inner(value)?),
+            "rk4" => IntegratorSpec::Rk4(inner(value)?),
+            _ => return Err(D::Error::custom(format!("{AT}{tag}`: unknown variant"))),
+        })
+    }
+}
+
+/// Adaptive Dormand–Prince 5(4).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dopri5Spec {
+    /// Relative tolerance, ≥ 0. Default 1e-9.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Absolute tolerances of θ and θ̇, > 0. Default \[1e-12, 1e-12\].
+    #[serde(default = "default_atol")]
+    pub atol: [f64; 2],
+    /// Largest step, s, > 0; absent = unbounded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
+    /// Most steps. Default 1 000 000.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+}
+
+/// Fixed-step classical Runge–Kutta 4.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rk4Spec {
+    /// Step, s, > 0.
+    pub step: f64,
+    /// Most steps. Default 1 000 000.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
 }
 
 impl Default for IntegratorSpec {
     fn default() -> Self {
-        IntegratorSpec::Dopri5 {
+        IntegratorSpec::Dopri5(Dopri5Spec {
             rtol: default_rtol(),
             atol: default_atol(),
             max_step: None,
             max_steps: default_max_steps(),
-        }
+        })
     }
 }
 
@@ -330,4 +454,51 @@ fn default_atol() -> [f64; 2] {
 }
 fn default_max_steps() -> usize {
     crate::integrate::Dopri5Options::default().max_steps
+}
+
+/// Marks the field path of an error inside a tagged object, so the reader can extend the
+/// outer path with it: "at `path`: message".
+pub(super) const AT: &str = "at `";
+
+/// Reads a tagged object: the tag's value (one of `names`) and the object without the tag.
+fn split_tag<'de, D: Deserializer<'de>>(
+    d: D,
+    key: &str,
+    names: &[&str],
+) -> Result<(String, serde_json::Value), D::Error> {
+    let mut value = serde_json::Value::deserialize(d)?;
+    let Some(map) = value.as_object_mut() else {
+        return Err(D::Error::custom(format!(
+            "expected an object with a `{key}` field"
+        )));
+    };
+    let tag = match map.remove(key) {
+        None => return Err(D::Error::custom(format!("missing field `{key}`"))),
+        Some(serde_json::Value::String(t)) => t,
+        Some(other) => {
+            return Err(D::Error::custom(format!(
+                "{AT}{key}`: expected a string, got {other}"
+            )))
+        }
+    };
+    if !names.contains(&tag.as_str()) {
+        return Err(D::Error::custom(format!(
+            "{AT}{key}`: unknown {key} `{tag}`, expected one of {}",
+            names.join(", ")
+        )));
+    }
+    Ok((tag, value))
+}
+
+/// Deserializes a variant's fields, keeping the path of an error inside them.
+fn inner<T: DeserializeOwned, E: serde::de::Error>(value: serde_json::Value) -> Result<T, E> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.into_inner().to_string();
+        if path == "." || message.starts_with(AT) {
+            E::custom(message)
+        } else {
+            E::custom(format!("{AT}{path}`: {message}"))
+        }
+    })
 }

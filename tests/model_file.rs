@@ -1,0 +1,407 @@
+//! Model files: round trip, one malformed file per fault in `tests/data/bad/`, the example
+//! file runs, the `simulate` example's exit status, and a fuzz of the reader.
+#![cfg(feature = "serde")]
+
+use linkdyn::model::{
+    BodyPointSpec, BodySpec, ConstantTorqueSpec, GravitySpec, InitialSpec, InputSpec,
+    IntegratorSpec, JointSpec, LoadSpec, MassSpec, ModelFile, PointForceSpec, PrismaticSpec,
+    RevoluteSpec, Rk4Spec, RollingSpec, RunSpec, SolverSpec, SpringDamperSpec, TorqueLawSpec,
+    TorqueSpec, TorsionSpringDamperSpec,
+};
+use linkdyn::{Error, Linkage};
+use proptest::prelude::*;
+use std::path::{Path, PathBuf};
+
+#[allow(dead_code)]
+#[path = "../examples/simulate.rs"]
+mod cli;
+
+fn example_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/four_bar.json")
+}
+
+fn example_text() -> String {
+    std::fs::read_to_string(example_path()).unwrap()
+}
+
+fn field_of(r: linkdyn::Result<ModelFile>) -> (String, String) {
+    match r {
+        Err(Error::ModelFile { field, message }) => (field, message),
+        other => panic!("expected a model-file error, got {other:?}"),
+    }
+}
+
+#[test]
+fn example_file_round_trips() {
+    let file = ModelFile::from_json(&example_text()).unwrap();
+    let written = file.to_json().unwrap();
+    let again = ModelFile::from_json(&written).unwrap();
+    assert_eq!(again, file);
+    assert_eq!(again.to_json().unwrap(), written);
+}
+
+/// A slider-crank using every load kind and the RK4 integrator.
+fn slider_crank_file() -> ModelFile {
+    let mass = |m: f64, x: f64, j: f64| {
+        Some(MassSpec {
+            mass: m,
+            cg: [x, 0.0],
+            inertia: j,
+        })
+    };
+    ModelFile {
+        version: 1,
+        name: "slider-crank".into(),
+        bodies: vec![
+            BodySpec {
+                name: "ground".into(),
+                angle: 0.0,
+                mass: None,
+            },
+            BodySpec {
+                name: "crank".into(),
+                angle: 0.3,
+                mass: mass(0.5, 0.02, 1e-4),
+            },
+            BodySpec {
+                name: "rod".into(),
+                angle: -0.06,
+                mass: mass(0.3, 0.06, 4e-4),
+            },
+            BodySpec {
+                name: "piston".into(),
+                angle: 0.0,
+                mass: mass(0.4, 0.0, 0.0),
+            },
+        ],
+        joints: vec![
+            JointSpec::Revolute(RevoluteSpec {
+                a: 0,
+                point_a: [0.0, 0.0],
+                b: 1,
+                point_b: [0.0, 0.0],
+            }),
+            JointSpec::Revolute(RevoluteSpec {
+                a: 1,
+                point_a: [0.04, 0.0],
+                b: 2,
+                point_b: [0.0, 0.0],
+            }),
+            JointSpec::Revolute(RevoluteSpec {
+                a: 2,
+                point_a: [0.12, 0.0],
+                b: 3,
+                point_b: [0.0, 0.0],
+            }),
+            JointSpec::Prismatic(PrismaticSpec {
+                a: 0,
+                point_a: [0.0, 0.0],
+                direction: [1.0, 0.0],
+                b: 3,
+                point_b: [0.0, 0.0],
+                slide: 0.158,
+            }),
+        ],
+        input: InputSpec {
+            joint: 0,
+            theta: 0.3,
+        },
+        solver: SolverSpec::default(),
+        loads: vec![
+            LoadSpec::Gravity(GravitySpec {
+                g: 9.81,
+                slope: 0.1,
+            }),
+            LoadSpec::Torque(TorqueSpec {
+                on: 1,
+                reaction: 0,
+                law: TorqueLawSpec::Constant(ConstantTorqueSpec { torque: 0.2 }),
+            }),
+            LoadSpec::PointForce(PointForceSpec {
+                body: 3,
+                point: [0.0, 0.0],
+                force: [-1.0, 0.0],
+            }),
+            LoadSpec::SpringDamper(SpringDamperSpec {
+                a: BodyPointSpec {
+                    body: 0,
+                    point: [0.3, 0.0],
+                },
+                b: BodyPointSpec {
+                    body: 3,
+                    point: [0.0, 0.0],
+                },
+                stiffness: 20.0,
+                free_length: 0.15,
+                damping: 0.5,
+            }),
+            LoadSpec::TorsionSpringDamper(TorsionSpringDamperSpec {
+                a: 0,
+                b: 1,
+                stiffness: 0.0,
+                rest_angle: 0.0,
+                damping: 1e-3,
+            }),
+        ],
+        initial: InitialSpec {
+            t: 0.0,
+            theta: 0.3,
+            omega: 5.0,
+        },
+        run: RunSpec {
+            duration: 0.5,
+            output_interval: 0.01,
+            integrator: IntegratorSpec::Rk4(Rk4Spec {
+                step: 1e-4,
+                max_steps: 100_000,
+            }),
+        },
+    }
+}
+
+#[test]
+fn every_load_kind_round_trips_and_runs() {
+    let file = slider_crank_file();
+    let text = file.to_json().unwrap();
+    assert_eq!(ModelFile::from_json(&text).unwrap(), file);
+    let model = file.build().unwrap();
+    assert_eq!(model.eom.loads().len(), 5);
+    assert_eq!(model.eom.linkage().body_count(), 4);
+    let run = model.simulation().unwrap().run(model.initial).unwrap();
+    assert_eq!(run.samples.len(), 51);
+    assert!(
+        run.relative_balance_error() < 1e-9,
+        "{:e}",
+        run.relative_balance_error()
+    );
+}
+
+#[test]
+fn a_rolling_pair_round_trips_through_json() {
+    let joint = JointSpec::Rolling(RollingSpec {
+        line: 0,
+        point: [0.0, 0.0],
+        direction: [1.0, 0.0],
+        disc: 2,
+        centre: [0.0, 0.0],
+        radius: 0.034,
+        contact_at_zero: -0.12,
+    });
+    let text = serde_json::to_string(&joint).unwrap();
+    assert!(text.contains(r#""kind":"rolling""#), "{text}");
+    assert_eq!(serde_json::from_str::<JointSpec>(&text).unwrap(), joint);
+}
+
+/// Each malformed file and the field its error must name.
+const BAD: &[(&str, &str)] = &[
+    ("all_massless.json", "bodies"),
+    ("does_not_assemble.json", "input.theta"),
+    ("ground_with_mass.json", "bodies[0].mass"),
+    ("initial_far_away.json", "initial.theta"),
+    ("input_joint_unknown.json", "input.joint"),
+    ("joint_to_itself.json", "joints[2].b"),
+    ("missing_field.json", "bodies[2].name"),
+    ("missing_joint_point.json", "joints[1].point_b"),
+    ("missing_version.json", "version"),
+    ("mobility_two.json", "joints"),
+    ("mobility_zero.json", "joints"),
+    ("nan_literal.json", "line 141, column 20"),
+    ("nan_string.json", "loads[3].stiffness"),
+    ("negative_body_index.json", "joints[0].a"),
+    ("negative_damping.json", "loads[2].damping"),
+    ("negative_duration.json", "run.duration"),
+    ("negative_gravity.json", "loads[0].g"),
+    ("negative_inertia.json", "bodies[1].mass.inertia"),
+    ("negative_mass.json", "bodies[2].mass.mass"),
+    ("negative_rtol.json", "run.integrator.rtol"),
+    ("negative_stiffness.json", "loads[3].stiffness"),
+    ("not_an_object.json", "(top level)"),
+    ("number_out_of_range.json", "line 141, column 24"),
+    ("syntax_error.json", "line 13, column 9"),
+    ("truncated.json", "line 80, column 8"),
+    ("unknown_body_index.json", "joints[2].b"),
+    ("unknown_field.json", "run.durration"),
+    ("unknown_joint_kind.json", "joints[1].kind"),
+    ("unknown_load_body.json", "loads[1].on"),
+    ("unknown_load_field.json", "loads[0].gee"),
+    ("wrong_type.json", "run.duration"),
+    ("wrong_version.json", "version"),
+    ("zero_direction.json", "joints[3].direction"),
+    ("zero_length.json", "bodies[1]"),
+    ("zero_no_load_speed.json", "loads[1].law.no_load_speed"),
+    ("zero_output_interval.json", "run.output_interval"),
+    ("zero_radius_rolling.json", "joints[3].radius"),
+];
+
+fn bad_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad")
+}
+
+#[test]
+fn every_malformed_file_names_its_field() {
+    let mut listed: Vec<String> = std::fs::read_dir(bad_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    listed.sort();
+    let mut table: Vec<String> = BAD.iter().map(|(f, _)| f.to_string()).collect();
+    table.sort();
+    assert_eq!(listed, table, "every file in tests/data/bad has an entry");
+    for (file, expected) in BAD {
+        let (field, message) = field_of(ModelFile::read(&bad_dir().join(file)));
+        assert_eq!(&field, expected, "{file}: {message}");
+        assert!(!message.is_empty() && !message.contains('\n'), "{file}");
+    }
+}
+
+#[test]
+fn example_file_runs_and_balances() {
+    let model = ModelFile::read(&example_path()).unwrap().build().unwrap();
+    let run = model.simulation().unwrap().run(model.initial).unwrap();
+    assert_eq!(run.samples.len(), 201);
+    assert!(
+        run.samples.last().unwrap().theta > 10.0,
+        "the motor turns the crank"
+    );
+    assert!(
+        run.relative_balance_error() < 1e-9,
+        "{:e}",
+        run.relative_balance_error()
+    );
+}
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    let (mut out, mut err) = (Vec::new(), Vec::new());
+    let code = cli::run(&args, &mut out, &mut err);
+    (
+        code,
+        String::from_utf8(out).unwrap(),
+        String::from_utf8(err).unwrap(),
+    )
+}
+
+#[test]
+fn simulate_cli_prints_csv_for_the_example() {
+    let path = example_path();
+    let (code, out, err) = cli(&[path.to_str().unwrap(), "--duration", "0.05", "--dt", "0.01"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.is_empty());
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines[0].starts_with("t,theta,omega,"), "{}", lines[0]);
+    assert_eq!(lines.len(), 7);
+    let columns = lines[0].split(',').count();
+    assert!(lines.iter().all(|l| l.split(',').count() == columns));
+    assert!(lines[6].starts_with("0.05,"), "{}", lines[6]);
+}
+
+#[test]
+fn simulate_cli_exits_2_on_a_bad_file_or_flag() {
+    let bad = bad_dir().join("negative_stiffness.json");
+    let (code, out, err) = cli(&[bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty());
+    assert_eq!(err.lines().count(), 1);
+    assert!(err.contains("loads[3].stiffness"), "{err}");
+    let syntax = bad_dir().join("syntax_error.json");
+    let (code, _, err) = cli(&[syntax.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("line 13, column 9"), "{err}");
+    let path = example_path();
+    let p = path.to_str().unwrap();
+    for args in [
+        vec![p, "--dt", "0"],
+        vec![p, "--dt", "fast"],
+        vec![p, "--duration", "-1"],
+        vec![p, "--duration"],
+        vec![p, "--frobnicate"],
+        vec![],
+        vec!["/no/such/model.json"],
+    ] {
+        let (code, out, err) = cli(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    }
+}
+
+/// The reader's contract on any input: no panic; an error is a model-file error that names
+/// a field or a position.
+fn assert_reader_contract(bytes: &[u8]) -> Result<(), TestCaseError> {
+    match ModelFile::from_slice(bytes) {
+        Ok(_) => Ok(()),
+        Err(Error::ModelFile { field, message }) => {
+            prop_assert!(!field.is_empty() && !message.is_empty());
+            Ok(())
+        }
+        Err(other) => Err(TestCaseError::fail(format!(
+            "not a model-file error: {other}"
+        ))),
+    }
+}
+
+/// The example with every number replaced by one of `numbers` (cycled).
+fn with_numbers(numbers: &[(u8, f64)]) -> String {
+    fn walk(v: &mut serde_json::Value, numbers: &[(u8, f64)], k: &mut usize) {
+        match v {
+            serde_json::Value::Number(n) => {
+                let (kind, x) = numbers[*k % numbers.len()];
+                *k += 1;
+                *v = if n.is_u64() && kind % 4 != 0 {
+                    serde_json::Value::from((x.abs() as u64) % 6)
+                } else {
+                    serde_json::Number::from_f64(x).map_or(serde_json::Value::from(0), Into::into)
+                };
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| walk(x, numbers, k)),
+            serde_json::Value::Object(o) => o.values_mut().for_each(|x| walk(x, numbers, k)),
+            _ => {}
+        }
+    }
+    let mut v: serde_json::Value = serde_json::from_str(&example_text()).unwrap();
+    if let Some(o) = v.as_object_mut() {
+        o.remove("version");
+        walk(&mut v, numbers, &mut 0);
+        v["version"] = 1.into();
+    }
+    v.to_string()
+}
+
+fn number() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -1.0..1.0f64,
+        2 => -100.0..100.0f64,
+        1 => Just(0.0),
+        3 => any::<f64>(),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 4000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn reader_survives_arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        assert_reader_contract(&bytes)?;
+    }
+
+    #[test]
+    fn reader_survives_valid_json_with_random_numbers(
+        numbers in proptest::collection::vec((any::<u8>(), number()), 1..80)
+    ) {
+        assert_reader_contract(with_numbers(&numbers).as_bytes())?;
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn truncated_files_give_their_position(fraction in 0.0..1.0f64) {
+        let text = example_text();
+        let body = text.trim_end();
+        let cut = ((body.len() as f64 * fraction) as usize).min(body.len() - 1);
+        let cut = (0..=cut).rev().find(|&i| body.is_char_boundary(i)).unwrap_or(0);
+        let (field, _) = field_of(ModelFile::from_json(&body[..cut]));
+        prop_assert!(field.starts_with("line "), "{field}");
+    }
+}
