@@ -7,6 +7,9 @@ use crate::Error;
 use std::fmt;
 
 /// One output sample of a simulation.
+///
+/// A sample that falls exactly on a mapped event shows the state before the map (and the
+/// impact losses before it).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Sample {
     /// Time, s.
