@@ -1,0 +1,93 @@
+//! A streamed simulation allocates a fixed amount per run, whatever its length: memory
+//! stays bounded when the caller stores no samples.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use linkdyn::simulate::{InitialState, Simulation, SimulationOptions};
+use linkdyn::{
+    reference, Assembly, GeneralisedEom, Gravity, MassProperties, Torque, TorqueLaw,
+    TorsionSpringDamper, Vec2,
+};
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Counts allocations made by the current thread (tests run on several threads).
+struct Counting;
+
+// SAFETY: forwards to the system allocator unchanged.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+#[test]
+fn streamed_run_allocates_the_same_for_any_duration() {
+    let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.5).unwrap();
+    let bar =
+        |m: f64, l: f64| MassProperties::uniform_bar(m, Vec2::zeros(), Vec2::new(l, 0.0)).unwrap();
+    let masses = vec![
+        MassProperties::massless(),
+        bar(0.1, 0.03),
+        bar(0.3, 0.09),
+        bar(0.2, 0.07),
+    ];
+    let motor = TorqueLaw::MotorLine {
+        stall_torque: 0.5,
+        no_load_speed: 40.0,
+    };
+    let eom = GeneralisedEom::new(fb, masses)
+        .unwrap()
+        .with_load(Gravity::down(9.81).unwrap())
+        .unwrap()
+        .with_load(Torque::new(1, 0, motor).unwrap())
+        .unwrap()
+        .with_load(TorsionSpringDamper {
+            a: 0,
+            b: 3,
+            stiffness: 0.0,
+            rest_angle: 0.0,
+            damping: 2e-4,
+        })
+        .unwrap();
+    let count = |duration: f64| {
+        let options = SimulationOptions {
+            duration,
+            output_interval: 1e-3,
+            ..Default::default()
+        };
+        let sim = Simulation::new(&eom, options).unwrap();
+        let mut samples = 0usize;
+        let before = allocations();
+        let run = sim
+            .run_with(InitialState::at_rest(0.5), |_| samples += 1)
+            .unwrap();
+        let during = allocations() - before;
+        assert!(run.stats.accepted > 10);
+        (during, samples)
+    };
+    count(0.1); // the linkage's solver scratch is made on first use
+    let (short, n_short) = count(0.5);
+    let (long, n_long) = count(5.0);
+    assert_eq!((n_short, n_long), (501, 5001));
+    assert!(short > 0, "the counter sees the run's buffers");
+    assert_eq!(short, long, "allocations grow with the duration");
+}
