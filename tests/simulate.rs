@@ -279,11 +279,16 @@ fn dead_point_error_keeps_the_samples_up_to_there() {
         .unwrap()
         .run(InitialState::at_rest(theta0))
         .unwrap_err();
+    // The solver reports the fold, with θ and the loop, before the step size collapses.
+    let Error::Singular {
+        theta, loop_index, ..
+    } = failure.error
+    else {
+        panic!("expected a dead point, got {failure}");
+    };
+    assert_eq!(loop_index, 0);
     assert!(
-        matches!(
-            failure.error,
-            Error::Singular { .. } | Error::StepSizeUnderflow { .. }
-        ),
+        theta >= failure.state[0] && theta - failure.state[0] < 1e-3,
         "{failure}"
     );
     assert!(failure.samples.len() > 10, "{}", failure.samples.len());
