@@ -13,11 +13,14 @@ pub mod forces;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+#[cfg(feature = "serde")]
+pub mod model;
 pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
 pub mod reference;
 pub mod sweep;
+pub mod simulate;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
