@@ -8,6 +8,7 @@ pub mod error;
 pub mod integrate;
 
 pub use error::{Error, Result};
+pub mod draw;
 pub mod eom;
 pub mod kinematics;
 pub mod linkage;
