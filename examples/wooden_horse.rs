@@ -1,7 +1,8 @@
 //! The wooden horse carriage (design N): the paper's studies from the embedded defaults.
 //!
 //! `cargo run --release --example wooden_horse` writes CSV series, SVG figures and
-//! `summary.json` into `target/wooden_horse/` and prints ours-vs-paper on stdout.
+//! `summary.json` into `target/wooden_horse/`, the walking machine as an animated SVG
+//! (`walk.svg`), and prints ours-vs-paper on stdout.
 
 use linkdyn::plot::{Figure, Grid};
 use linkdyn::quadruped::calibrate::{
@@ -299,6 +300,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .line("tangential", &series(wa, &|s| s.foot_force.x))
         .reference("0: below it the foot pulls", 0.0)
         .write(&dir.join("foot_force.svg"))?;
+    // The walk itself: the last 2 s of run A (steady walking), in real time.
+    let window = 2.0f64.min(opts.duration);
+    let picture = WalkPicture {
+        start: opts.duration - window,
+        duration: window,
+        ..Default::default()
+    };
+    fs::write(dir.join("walk.svg"), a.walk_svg(wa, &picture)?)?;
 
     // summary.json
     let mut j = String::from("{\n");

@@ -1,7 +1,7 @@
 //! What each body looks like in its own frame, derived from the joints.
 
 use crate::linkage::{JointKind, JointView, Linkage};
-use crate::math::Vec2;
+use crate::math::{perp, Vec2};
 
 /// Points closer than this (m) are one point.
 const SAME_POINT: f64 = 1e-9;
@@ -29,6 +29,9 @@ pub struct BodyShape {
     /// Slider blocks (the sliding point of a prismatic pair), drawn square to the body's x
     /// axis.
     pub blocks: Vec<Vec2>,
+    /// Further closed polygons in the body's colour (a carriage box on a frame), each a
+    /// list of points.
+    pub polygons: Vec<Vec<Vec2>>,
 }
 
 impl BodyShape {
@@ -49,6 +52,7 @@ impl BodyShape {
             && self.joints.is_empty()
             && self.discs.is_empty()
             && self.blocks.is_empty()
+            && self.polygons.is_empty()
     }
 }
 
@@ -156,8 +160,14 @@ impl Sketch {
             JointKind::Prismatic { direction } | JointKind::Rolling { direction, .. } => {
                 if j.a == 0 {
                     let d = direction.try_normalize(0.0).unwrap_or(Vec2::new(1.0, 0.0));
+                    // A rolling pair's JointView point is on the line of disc centres,
+                    // one radius to the left of the track.
+                    let point = match j.kind {
+                        JointKind::Rolling { radius, .. } => j.point_a - perp(d) * radius,
+                        _ => j.point_a,
+                    };
                     self.ground_lines.push(GroundLine {
-                        point: j.point_a,
+                        point,
                         direction: d,
                     });
                 } else {

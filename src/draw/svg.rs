@@ -130,6 +130,9 @@ fn content_bounds(d: &Drawing, frames: &[&Frame]) -> Bounds {
             {
                 b.add(pose.world(p));
             }
+            for &p in shape.polygons.iter().flatten() {
+                b.add(pose.world(p));
+            }
             for disc in &shape.discs {
                 b.add_circle(pose.world(disc.centre), disc.radius);
             }
@@ -422,11 +425,24 @@ pub(super) fn render(
     // Links of every moving body.
     for (i, shape) in d.sketch.bodies.iter().enumerate().skip(1) {
         let link = link_outline(&shape.outline);
-        if link.is_none() && shape.discs.is_empty() && shape.blocks.is_empty() {
+        if link.is_none()
+            && shape.discs.is_empty()
+            && shape.blocks.is_empty()
+            && shape.polygons.is_empty()
+        {
             continue;
         }
         let color = xml_escape(&st.body_colors[(i - 1) % st.body_colors.len()]);
         open_body_group(&mut out, "body", i, &moving, timing);
+        for poly in shape.polygons.iter().filter(|p| p.len() >= 2) {
+            let pts: Vec<String> = poly.iter().map(|&p| pt(p)).collect();
+            let _ = write!(
+                out,
+                "<polygon class=\"shape\" points=\"{}\" fill=\"{color}\" fill-opacity=\"0.2\" stroke=\"{color}\" stroke-width=\"{}\"/>",
+                pts.join(" "),
+                px(0.5 * st.bar_width_px)
+            );
+        }
         for disc in &shape.discs {
             let _ = write!(
                 out,

@@ -11,6 +11,7 @@ pub mod calibrate;
 mod gait;
 mod geometry;
 mod machine;
+mod picture;
 mod walk;
 
 pub use gait::{kinematic_gait, Gait, GaitSample, GaitSwitch};
@@ -18,6 +19,7 @@ pub use geometry::{LegDimensions, LegPose, LegSide};
 pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
 };
+pub use picture::WalkPicture;
 pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkSample};
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
