@@ -205,48 +205,52 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for (name, w) in [("A", &walk_a), ("B", &walk_b), ("C", &walk_c)] {
         if let Ok(w) = w {
-            fig3 = fig3.line(name, &series(w, &|s| s.carriage_velocity.x));
+            fig3 = fig3.line(
+                &format!("arrangement {name}"),
+                &series(w, &|s| s.carriage_velocity.x),
+            );
         }
     }
+    fig3 = fig3.reference("paper, A: 0.70 m/s", 0.70);
     fig3.write(&dir.join("fig3_arrangements.svg"))?;
     let mut fig4 = Figure::new("Fig. 4: crank- vs wheel-shaft drive", "t (s)", "v (m/s)")
-        .line("crank shaft", &series(wa, &|s| s.carriage_velocity.x))
+        .line("ours, crank shaft", &series(wa, &|s| s.carriage_velocity.x))
         .reference("paper, crank shaft: 0.70 m/s", 0.70)
         .reference("paper, wheel shaft: 0.36 m/s", 0.36);
     if let Ok(w) = &walk_wheel {
-        fig4 = fig4.line("wheel shaft", &series(w, &|s| s.carriage_velocity.x));
+        fig4 = fig4.line("ours, wheel shaft", &series(w, &|s| s.carriage_velocity.x));
     }
     fig4.write(&dir.join("fig4_drive.svg"))?;
     Grid::new(1)
         .push(
             Figure::new("Fig. 5: crank shaft", "t (s)", "turn −θ (rad)")
-                .line("N", &series(wa, &|s| -s.theta)),
+                .line("ours", &series(wa, &|s| -s.theta)),
         )
         .push(
             Figure::new("", "t (s)", "−θ̇ (rad/s)")
-                .line("N", &series(wa, &|s| -s.omega))
+                .line("ours", &series(wa, &|s| -s.omega))
                 .reference("paper: 30 rad/s", 30.0),
         )
-        .push(Figure::new("", "t (s)", "−θ̈ (rad/s²)").line("N", &series(wa, &|s| -s.alpha)))
+        .push(Figure::new("", "t (s)", "−θ̈ (rad/s²)").line("ours", &series(wa, &|s| -s.alpha)))
         .write(&dir.join("fig5_crank.svg"))?;
     Grid::new(1)
         .push(
             Figure::new("Fig. 6: carriage", "t (s)", "x (m)")
-                .line("N", &series(wa, &|s| s.crank_axis.x)),
+                .line("ours", &series(wa, &|s| s.crank_axis.x)),
         )
         .push(
             Figure::new("", "t (s)", "v (m/s)")
-                .line("N", &series(wa, &|s| s.carriage_velocity.x))
+                .line("ours", &series(wa, &|s| s.carriage_velocity.x))
                 .reference("paper: 0.70 m/s", 0.70),
         )
         .push(
             Figure::new("", "t (s)", "a (m/s²)")
-                .line("N", &series(wa, &|s| s.carriage_acceleration.x)),
+                .line("ours", &series(wa, &|s| s.carriage_acceleration.x)),
         )
         .write(&dir.join("fig6_carriage.svg"))?;
     if let Ok(w) = &walk_down {
         Figure::new("Fig. 7: downhill at 4°, no torque", "t (s)", "v (m/s)")
-            .line("N", &series(w, &|s| s.carriage_velocity.x))
+            .line("ours", &series(w, &|s| s.carriage_velocity.x))
             .reference("paper: 0.60 m/s", 0.60)
             .write(&dir.join("fig7_downhill.svg"))?;
     }
@@ -255,13 +259,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|s| ((-s.theta).to_degrees(), s.support.index() as f64))
         .collect();
-    Figure::new(
-        "Fig. 8: support leg (0 LF, 1 LR, 2 RF, 3 RR)",
-        "crank turn (°)",
-        "support leg",
-    )
-    .steps("N", &support_pts)
-    .write(&dir.join("fig8_support.svg"))?;
+    Figure::new("Fig. 8: support leg", "crank turn (°)", "support leg")
+        .steps("ours", &support_pts)
+        .y_ticks(&[(0.0, "LF"), (1.0, "LR"), (2.0, "RF"), (3.0, "RR")])
+        .y_range(-0.5, 3.5)
+        .write(&dir.join("fig8_support.svg"))?;
     let mut fig9 = Figure::new("Fig. 9: foot trajectories, ground frame", "x (m)", "y (m)");
     for leg in Leg::ALL {
         let pts: Vec<(f64, f64)> = gait
@@ -272,19 +274,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fig9 = fig9.line(leg.abbreviation(), &pts);
     }
     fig9.reference("paper: stride height ≈ 0.015 m", 0.015)
+        .y_range(0.0, 0.025)
         .write(&dir.join("fig9_feet.svg"))?;
     let turn = |s: &GaitSample| (-s.theta).to_degrees();
     Figure::new("Fig. 10: pitch", "crank turn (°)", "pitch (°)")
         .line(
-            "N",
+            "ours",
             &gait
                 .samples
                 .iter()
                 .map(|s| (turn(s), s.pitch.to_degrees()))
                 .collect::<Vec<_>>(),
         )
-        .reference("paper: +0.5°", 0.5)
-        .reference("paper: −0.5°", -0.5)
+        .reference("paper: ±0.5°", 0.5)
+        .reference("paper: ±0.5°", -0.5)
         .write(&dir.join("fig10_pitch.svg"))?;
     Figure::new("Energy lost per support change", "t (s)", "ΔE (J)")
         .scatter(

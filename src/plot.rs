@@ -57,6 +57,11 @@ const COORD_LIMIT_PX: f64 = 1.0e6;
 const VALUE_LIMIT: f64 = 1.0e300;
 const TARGET_TICKS: f64 = 6.0;
 const MAX_TICKS: i64 = 100;
+/// Dash patterns of reference lines, used in turn, so two references stay apart in the
+/// legend.
+const DASHES: [&str; 3] = ["6 4", "2 3", "10 3 2 3"];
+/// Colour of reference lines and their legend swatches.
+const REFERENCE_INK: &str = "#555555";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Style {
@@ -107,6 +112,7 @@ pub struct Figure {
     references: Vec<Reference>,
     x_fixed: Option<(f64, f64)>,
     y_fixed: Option<(f64, f64)>,
+    y_ticks: Option<Vec<(f64, String)>>,
     width_px: u32,
     height_px: u32,
 }
@@ -125,6 +131,7 @@ impl Figure {
             references: Vec::new(),
             x_fixed: None,
             y_fixed: None,
+            y_ticks: None,
             width_px: DEFAULT_WIDTH_PX,
             height_px: DEFAULT_HEIGHT_PX,
         }
@@ -155,10 +162,12 @@ impl Figure {
         self.with_series(name, Style::Scatter, points)
     }
 
-    /// Adds a dashed horizontal line at `y` with `label` written above its right end, e.g. a
-    /// published value (`"paper: 0.70 m/s"`). A non-finite `y` draws nothing.
+    /// Adds a dashed horizontal line at `y`, named `label` in the legend, e.g. a published
+    /// value (`"paper: 0.70 m/s"`); references with different labels get different dash
+    /// patterns, those with the same label (two bounds, `"paper: ±0.5°"`) one legend entry. A
+    /// non-finite `y` draws nothing, an empty label leaves the line out of the legend.
     ///
-    /// Automatic y ranges include every reference line.
+    /// Automatic y ranges include every reference line, one tick step clear of the frame.
     #[must_use]
     pub fn reference(mut self, label: &str, y: f64) -> Self {
         self.references.push(Reference {
@@ -185,6 +194,21 @@ impl Figure {
     #[must_use]
     pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
         self.y_fixed = Some((lo, hi));
+        self
+    }
+
+    /// Replaces the automatic y ticks by `ticks` (value, label): category names such as
+    /// `[(0.0, "LF"), (1.0, "LR")]`. Automatic y ranges include every tick; ticks outside a
+    /// fixed range are left out.
+    #[must_use]
+    pub fn y_ticks(mut self, ticks: &[(f64, &str)]) -> Self {
+        self.y_ticks = Some(
+            ticks
+                .iter()
+                .filter(|(v, _)| v.is_finite())
+                .map(|&(v, l)| (v, l.to_owned()))
+                .collect(),
+        );
         self
     }
 
@@ -234,12 +258,31 @@ impl Figure {
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
         };
         let x = Axis::new(self.x_fixed, finite().map(|p| p.0));
-        let y = Axis::new(
+        let ticks = self.y_ticks.iter().flatten().map(|t| t.0);
+        let mut y = Axis::new(
             self.y_fixed,
             finite()
                 .map(|p| p.1)
-                .chain(self.references.iter().map(|r| r.y)),
+                .chain(self.references.iter().map(|r| r.y))
+                .chain(ticks),
         );
+        if self.y_fixed.is_none() {
+            // A reference on the frame would hide under it: move the edge a step out.
+            let span = y.hi - y.lo;
+            let near = |edge: f64, r: f64| (edge - r).abs() <= 1e-6 * span;
+            let refs = || {
+                self.references
+                    .iter()
+                    .map(|r| r.y)
+                    .filter(|v| v.is_finite())
+            };
+            if refs().any(|r| near(y.hi, r)) {
+                y.hi += y.step;
+            }
+            if refs().any(|r| near(y.lo, r)) {
+                y.lo -= y.step;
+            }
+        }
         (x, y)
     }
 
@@ -262,7 +305,14 @@ impl Figure {
         let height = f64::from(self.height_px);
         let (x, y) = self.axes();
         let x_ticks = x.labels();
-        let y_ticks = y.labels();
+        let y_ticks = match &self.y_ticks {
+            Some(t) => t
+                .iter()
+                .filter(|(v, _)| *v >= y.lo && *v <= y.hi)
+                .cloned()
+                .collect(),
+            None => y.labels(),
+        };
 
         let x_label_px = if self.x_label.is_empty() {
             0.0
@@ -371,14 +421,20 @@ impl Figure {
         out.push_str("</g>\n");
 
         let _ = writeln!(out, r#"<g clip-path="url(#{id}-clip)">"#);
-        for r in self.references.iter().filter(|r| r.y.is_finite()) {
+        for (k, r) in self
+            .references
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.y.is_finite())
+        {
             let py = frame.px_y(r.y);
             let _ = writeln!(
                 out,
-                r##"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="#555555" stroke-width="1" stroke-dasharray="6 4"/>"##,
+                r#"<line x1="{1}" y1="{0}" x2="{2}" y2="{0}" stroke="{REFERENCE_INK}" stroke-width="1.2" stroke-dasharray="{3}"/>"#,
                 Px(py),
                 Px(l),
-                Px(l + w)
+                Px(l + w),
+                self.dash(k)
             );
         }
         let mut scratch = Scratch::default();
@@ -400,27 +456,6 @@ impl Figure {
                 )
             };
             let _ = writeln!(out, r#"<path {paint} d="{}"/>"#, scratch.d);
-        }
-        for r in self.references.iter().filter(|r| r.y.is_finite()) {
-            let py = frame.px_y(r.y);
-            if !r.label.is_empty() {
-                let label_w = text_px(&r.label) + 4.0;
-                let _ = writeln!(
-                    out,
-                    r#"<rect x="{}" y="{}" width="{}" height="{}" fill="white" fill-opacity="0.8"/>"#,
-                    Px(l + w - 2.0 - label_w),
-                    Px(py - 4.0 - FONT_PX),
-                    Px(label_w),
-                    Px(FONT_PX + 3.0)
-                );
-                let _ = writeln!(
-                    out,
-                    r##"<text x="{}" y="{}" text-anchor="end" fill="#555555">{}</text>"##,
-                    Px(l + w - 4.0),
-                    Px(py - 4.0),
-                    Esc(&r.label)
-                );
-            }
         }
         out.push_str("</g>\n");
 
@@ -466,20 +501,38 @@ impl Figure {
     }
 
     fn legend(&self, out: &mut String, frame: &Frame) {
-        if self.series.is_empty() {
+        enum Swatch {
+            Line(&'static str),
+            Marker(&'static str),
+            Dashed(&'static str),
+        }
+        let mut entries: Vec<(Swatch, &str)> = Vec::new();
+        for (i, s) in self.series.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let swatch = if s.style == Style::Scatter {
+                Swatch::Marker(colour)
+            } else {
+                Swatch::Line(colour)
+            };
+            entries.push((swatch, &s.name));
+        }
+        for (k, r) in self.references.iter().enumerate() {
+            if r.y.is_finite() && !r.label.is_empty() && self.first_with_label(k) == k {
+                entries.push((Swatch::Dashed(self.dash(k)), &r.label));
+            }
+        }
+        if entries.is_empty() {
             return;
         }
         let row = FONT_PX + 6.0;
         let swatch = 22.0;
-        let widest = self
-            .series
+        let widest = entries
             .iter()
-            .map(|s| text_px(&s.name))
+            .map(|(_, name)| text_px(name))
             .fold(0.0, f64::max);
         let box_w = 8.0 + swatch + 6.0 + widest + 8.0;
-        let box_h = 6.0 + row * self.series.len() as f64;
-        let x0 = (frame.left + frame.width - box_w - 8.0).max(frame.left);
-        let y0 = frame.top + 8.0;
+        let box_h = 6.0 + row * entries.len() as f64;
+        let (x0, y0) = self.legend_corner(frame, box_w, box_h);
         let _ = writeln!(
             out,
             r##"<g><rect x="{}" y="{}" width="{}" height="{}" fill="white" fill-opacity="0.85" stroke="#999999" stroke-width="1"/>"##,
@@ -488,36 +541,102 @@ impl Figure {
             Px(box_w),
             Px(box_h)
         );
-        for (i, s) in self.series.iter().enumerate() {
-            let colour = PALETTE[i % PALETTE.len()];
+        for (i, (sw, name)) in entries.iter().enumerate() {
             let cy = y0 + 3.0 + row * (i as f64 + 0.5);
             let sx = x0 + 8.0;
-            if s.style == Style::Scatter {
-                let _ = writeln!(
+            let _ = match sw {
+                Swatch::Marker(colour) => writeln!(
                     out,
                     r#"<circle cx="{}" cy="{}" r="{}" fill="{colour}"/>"#,
                     Px(sx + swatch / 2.0),
                     Px(cy),
                     Px(MARKER_RADIUS_PX + 0.5)
-                );
-            } else {
-                let _ = writeln!(
+                ),
+                Swatch::Line(colour) => writeln!(
                     out,
                     r#"<line x1="{}" y1="{2}" x2="{}" y2="{2}" stroke="{colour}" stroke-width="2"/>"#,
                     Px(sx),
                     Px(sx + swatch),
                     Px(cy)
-                );
-            }
+                ),
+                Swatch::Dashed(dash) => writeln!(
+                    out,
+                    r#"<line x1="{}" y1="{2}" x2="{}" y2="{2}" stroke="{REFERENCE_INK}" stroke-width="1.2" stroke-dasharray="{dash}"/>"#,
+                    Px(sx),
+                    Px(sx + swatch),
+                    Px(cy)
+                ),
+            };
             let _ = writeln!(
                 out,
                 r#"<text x="{}" y="{}">{}</text>"#,
                 Px(sx + swatch + 6.0),
                 Px(cy + FONT_PX * 0.35),
-                Esc(&s.name)
+                Esc(name)
             );
         }
         out.push_str("</g>\n");
+    }
+
+    /// Index of the first reference with reference `k`'s label (references sharing a label,
+    /// such as the two bounds of a band, share one dash pattern and one legend entry).
+    fn first_with_label(&self, k: usize) -> usize {
+        let label = &self.references[k].label;
+        self.references
+            .iter()
+            .position(|r| &r.label == label)
+            .unwrap_or(k)
+    }
+
+    fn dash(&self, k: usize) -> &'static str {
+        DASHES[self.first_with_label(k) % DASHES.len()]
+    }
+
+    /// Top-left corner (px) of the legend box: the corner of the plot area (top right, top
+    /// left, bottom right, bottom left, in that order of preference) that hides the fewest
+    /// data points and reference lines.
+    fn legend_corner(&self, frame: &Frame, box_w: f64, box_h: f64) -> (f64, f64) {
+        let inset = 8.0;
+        let right = (frame.left + frame.width - box_w - inset).max(frame.left);
+        let left = frame.left + inset;
+        let top = frame.top + inset;
+        let bottom = (frame.top + frame.height - box_h - inset).max(frame.top);
+        let corners = [(right, top), (left, top), (right, bottom), (left, bottom)];
+        let hidden = |&(x0, y0): &(f64, f64)| -> usize {
+            let inside = |(px, py): (f64, f64)| {
+                px >= x0 - 2.0 && px <= x0 + box_w + 2.0 && py >= y0 - 2.0 && py <= y0 + box_h + 2.0
+            };
+            let mut n = 0;
+            for s in &self.series {
+                // About 2000 probes per series keep this cheap for long runs.
+                let stride = (s.points.len() / 2000).max(1);
+                n += s
+                    .points
+                    .iter()
+                    .step_by(stride)
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .filter(|&&p| inside(frame.px(p)))
+                    .count()
+                    * stride;
+            }
+            for r in self.references.iter().filter(|r| r.y.is_finite()) {
+                let py = frame.px_y(r.y);
+                if py >= y0 - 2.0 && py <= y0 + box_h + 2.0 {
+                    n += 1000;
+                }
+            }
+            n
+        };
+        let mut best = corners[0];
+        let mut fewest = hidden(&best);
+        for c in &corners[1..] {
+            let h = hidden(c);
+            if h < fewest {
+                fewest = h;
+                best = *c;
+            }
+        }
+        best
     }
 }
 

@@ -201,7 +201,8 @@ fn known_figure_is_well_formed_with_one_path_per_series() {
     assert!(svg.contains(r#"width="640" height="400""#));
     assert_eq!(count(&svg, "<path"), 3);
     assert_eq!(count(&svg, "<polyline"), 0);
-    assert_eq!(count(&svg, "stroke-dasharray"), 1);
+    // The reference: its dashed line, and its dashed swatch in the legend.
+    assert_eq!(count(&svg, "stroke-dasharray"), 2);
     for text in [
         "Crank speed",
         "t (s)",
@@ -209,6 +210,7 @@ fn known_figure_is_well_formed_with_one_path_per_series() {
         "simulation",
         "legs",
         "measured",
+        "paper: 0.70 m/s",
     ] {
         assert!(svg.contains(&format!(">{text}</text>")), "{text}");
     }
@@ -377,4 +379,74 @@ fn write_creates_the_file() {
     assert!(Figure::new("", "", "")
         .write(&dir.join("missing").join("x.svg"))
         .is_err());
+}
+
+/// The legend's box (x, y) from the first `<rect … stroke="#999999"` of a figure.
+fn legend_box(svg: &str) -> (f64, f64) {
+    let rect = svg
+        .split("<rect ")
+        .find(|r| r.contains("stroke=\"#999999\""))
+        .expect("a legend");
+    let attr = |name: &str| -> f64 {
+        let i = rect
+            .find(&format!(" {name}=\""))
+            .or_else(|| rect.find(&format!("{name}=\"")))
+            .unwrap();
+        rect[i..].split('"').nth(1).unwrap().parse().unwrap()
+    };
+    (attr("x"), attr("y"))
+}
+
+#[test]
+fn legend_moves_to_the_corner_without_data() {
+    // Data rising to the top right: the legend goes top left.
+    let rising: Vec<(f64, f64)> = (0..=100).map(|i| (f64::from(i), f64::from(i))).collect();
+    let (x, y) = legend_box(&Figure::new("", "x", "y").line("a", &rising).to_svg());
+    let (x_default, _) = legend_box(&Figure::new("", "x", "y").line("a", &[(0.0, 0.0)]).to_svg());
+    assert!(x < x_default, "legend at x = {x}, default {x_default}");
+    assert!(y < 100.0, "still at the top: {y}");
+}
+
+#[test]
+fn reference_on_the_range_edge_gets_a_step_of_room() {
+    let data = [(0.0, 0.0), (1.0, 0.012)];
+    let svg = Figure::new("", "x", "y")
+        .line("a", &data)
+        .reference("paper: 0.015", 0.015)
+        .to_svg();
+    // 0.015 would be the last tick and the frame; the axis goes one step further. Tick
+    // labels are the numbers written before `</text>`; the y ones sit right-aligned.
+    let y_ticks: Vec<f64> = svg
+        .split("text-anchor=\"end\">")
+        .skip(1)
+        .filter_map(|t| t.split('<').next()?.parse().ok())
+        .collect();
+    let top = y_ticks.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    assert!(top > 0.015 + 1e-12, "top tick {top}: {y_ticks:?}");
+    let plain = Figure::new("", "x", "y")
+        .line("a", &[(0.0, 0.0), (1.0, 0.015)])
+        .to_svg();
+    let plain_top = plain
+        .split("text-anchor=\"end\">")
+        .skip(1)
+        .filter_map(|t| t.split('<').next()?.parse::<f64>().ok())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (plain_top - 0.015).abs() < 1e-12,
+        "data alone may touch the frame: {plain_top}"
+    );
+}
+
+#[test]
+fn custom_y_ticks_label_categories() {
+    let legs = [(0.0, 0.0), (100.0, 1.0), (200.0, 2.0), (300.0, 3.0)];
+    let svg = Figure::new("", "turn (°)", "support leg")
+        .steps("support", &legs)
+        .y_ticks(&[(0.0, "LF"), (1.0, "LR"), (2.0, "RF"), (3.0, "RR")])
+        .y_range(-0.5, 3.5)
+        .to_svg();
+    for name in ["LF", "LR", "RF", "RR"] {
+        assert!(svg.contains(&format!(">{name}</text>")), "{name}");
+    }
+    assert!(!svg.contains(">0.5</text>") && !svg.contains(">1.5</text>"));
 }
