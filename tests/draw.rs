@@ -1,7 +1,9 @@
 //! The linkage drawing: well-formed SVG with the expected elements, the animation's first
 //! frame equal to the static drawing, typed errors for bad input.
 
-use linkdyn::draw::{self, AnimationOptions, Drawing, Frame, Interpolation, Pose, Sketch, Style};
+use linkdyn::draw::{
+    self, AnimationOptions, Camera, Drawing, Frame, Interpolation, Pose, Sketch, Style,
+};
 use linkdyn::reference::{four_bar, slider_crank};
 use linkdyn::{Assembly, Error, Linkage, Vec2};
 
@@ -158,8 +160,10 @@ fn trace_follows_the_coupler_point() {
             (x.parse().unwrap(), y.parse().unwrap())
         })
         .collect();
-    assert_eq!(pts.len(), 36);
-    for (k, &(x, y)) in pts.iter().enumerate() {
+    // 36 frames of a full turn, closed back to the first point.
+    assert_eq!(pts.len(), 37);
+    assert_eq!(pts[36], pts[0]);
+    for (k, &(x, y)) in pts.iter().take(36).enumerate() {
         let cfg = fb
             .solve_new(std::f64::consts::TAU * k as f64 / 36.0)
             .unwrap();
@@ -275,4 +279,44 @@ fn trajectory_frames_play_in_real_time() {
             f.poses[1].angle
         );
     }
+}
+
+#[test]
+fn following_camera_moves_the_world_and_keeps_the_first_frame() {
+    let (fb, _) = four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0).unwrap();
+    let drawing = Drawing::of(&fb)
+        .with_trace(2, Vec2::new(0.045, 0.02))
+        .unwrap()
+        .with_camera(Camera::Follow { body: 2 })
+        .unwrap();
+    let frames = draw::crank_turn(&fb, 0.0, 24).unwrap();
+    let still = drawing.svg(&frames[0], &frames).unwrap();
+    let movie = drawing
+        .animate(&frames, &AnimationOptions::default())
+        .unwrap();
+    assert_eq!(strip_animation(&movie), still);
+    let doc = roxmltree::Document::parse(&movie).unwrap();
+    let world = doc
+        .descendants()
+        .find(|n| n.attribute("class") == Some("world"))
+        .unwrap();
+    let pan = world
+        .children()
+        .find(|n| n.has_tag_name("animateTransform"))
+        .expect("the world group pans");
+    assert_eq!(pan.attribute("additive"), Some("sum"));
+    let values: Vec<&str> = pan.attribute("values").unwrap().split(';').collect();
+    assert_eq!(values.len(), 24);
+    assert_eq!(values[0], "0 0");
+    // Frame 6 (90° of crank): the world moves back by the coupler origin's advance.
+    let dx = frames[6].poses[2].origin.x - frames[0].poses[2].origin.x;
+    let want = format!("{:.2}", -dx * 1000.0);
+    assert_eq!(
+        values[6].split(' ').next().unwrap().parse::<f64>().unwrap(),
+        want.parse::<f64>().unwrap()
+    );
+    assert!(matches!(
+        Drawing::of(&fb).with_camera(Camera::Follow { body: 4 }),
+        Err(Error::UnknownIndex { index: 4, .. })
+    ));
 }

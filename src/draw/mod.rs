@@ -221,6 +221,20 @@ impl Style {
     }
 }
 
+/// What the view holds still.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Camera {
+    /// The ground: the view covers everything over all frames.
+    #[default]
+    Fixed,
+    /// Body `body`'s horizontal position: the view moves along x with its origin (a
+    /// walking machine stays in the picture, the ground and the traces scroll by).
+    Follow {
+        /// Body index.
+        body: usize,
+    },
+}
+
 /// How an animation moves between its frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Interpolation {
@@ -280,6 +294,8 @@ pub struct Drawing {
     sketch: Sketch,
     style: Style,
     traces: Vec<Trace>,
+    paths: Vec<Vec<Vec2>>,
+    camera: Camera,
 }
 
 impl Drawing {
@@ -289,6 +305,8 @@ impl Drawing {
             sketch,
             style: Style::default(),
             traces: Vec::new(),
+            paths: Vec::new(),
+            camera: Camera::Fixed,
         }
     }
 
@@ -304,7 +322,7 @@ impl Drawing {
     }
 
     /// Adds a traced point: `local` (m) on body `body`; its path over the frames is drawn
-    /// as a polyline.
+    /// as a polyline, closed when it ends within one step of its start (a full crank turn).
     ///
     /// # Errors
     /// [`Error::UnknownIndex`] for a body the sketch does not have,
@@ -321,6 +339,40 @@ impl Drawing {
         finite(|| format!("trace point x on body {body}"), local.x)?;
         finite(|| format!("trace point y on body {body}"), local.y)?;
         self.traces.push(Trace { body, local });
+        Ok(self)
+    }
+
+    /// Adds a given path: a polyline through `points` (world, m) drawn like a trace, for a
+    /// path known more finely than the frames (a foot path from every simulation sample).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a non-finite point.
+    pub fn with_path(mut self, points: &[Vec2]) -> Result<Self> {
+        for (k, p) in points.iter().enumerate() {
+            finite(|| format!("path {} point {k} x", self.paths.len()), p.x)?;
+            finite(|| format!("path {} point {k} y", self.paths.len()), p.y)?;
+        }
+        self.paths.push(points.to_vec());
+        Ok(self)
+    }
+
+    /// The same drawing seen by `camera` (default [`Camera::Fixed`]). A still of a frame
+    /// with [`Camera::Follow`] frames the bodies as the animation sees them there.
+    ///
+    /// # Errors
+    /// [`Error::UnknownIndex`] for a followed body the sketch does not have.
+    pub fn with_camera(mut self, camera: Camera) -> Result<Self> {
+        if let Camera::Follow { body } = camera {
+            if body >= self.sketch.bodies.len() {
+                return Err(Error::UnknownIndex {
+                    kind: "body",
+                    index: body,
+                    count: self.sketch.bodies.len(),
+                    item: "Drawing::with_camera".into(),
+                });
+            }
+        }
+        self.camera = camera;
         Ok(self)
     }
 

@@ -1,7 +1,7 @@
 //! The SVG writer behind [`Drawing::svg`] and [`Drawing::animate`].
 
 use super::sketch::{convex_hull, GroundLine};
-use super::{AnimationOptions, Drawing, Frame, Interpolation, Pose, Repeat, ScaleBar};
+use super::{AnimationOptions, Camera, Drawing, Frame, Interpolation, Pose, Repeat, ScaleBar};
 use crate::error::{finite, Error};
 use crate::math::Vec2;
 use crate::Result;
@@ -68,10 +68,6 @@ impl Bounds {
         self.lo = self.lo.inf(&p);
         self.hi = self.hi.sup(&p);
     }
-    fn add_circle(&mut self, c: Vec2, r: f64) {
-        self.add(c - Vec2::repeat(r));
-        self.add(c + Vec2::repeat(r));
-    }
     fn is_empty(&self) -> bool {
         !(self.lo.x <= self.hi.x && self.lo.y <= self.hi.y)
     }
@@ -118,34 +114,56 @@ fn check_frame(d: &Drawing, f: &Frame, k: usize) -> Result<()> {
     Ok(())
 }
 
+/// How far the camera has moved (m, world) at frame `f` since frame `first`.
+fn camera_offset(d: &Drawing, first: &Frame, f: &Frame) -> Vec2 {
+    match d.camera {
+        Camera::Fixed => Vec2::zeros(),
+        Camera::Follow { body } => {
+            Vec2::new(f.poses[body].origin.x - first.poses[body].origin.x, 0.0)
+        }
+    }
+}
+
+/// The box (m) the moving content covers as the camera sees it, over `frames`; with a
+/// fixed camera also the pivots (a following camera lets the ground scroll by).
 fn content_bounds(d: &Drawing, frames: &[&Frame]) -> Bounds {
     let mut b = Bounds::empty();
     for f in frames {
+        let shift = camera_offset(d, frames[0], f);
+        let mut add = |p: Vec2| b.add(p - shift);
         for (shape, pose) in d.sketch.bodies.iter().zip(&f.poses).skip(1) {
             for &p in shape
                 .outline
                 .iter()
                 .chain(&shape.joints)
                 .chain(&shape.blocks)
+                .chain(shape.polygons.iter().flatten())
             {
-                b.add(pose.world(p));
-            }
-            for &p in shape.polygons.iter().flatten() {
-                b.add(pose.world(p));
+                add(pose.world(p));
             }
             for disc in &shape.discs {
-                b.add_circle(pose.world(disc.centre), disc.radius);
+                let c = pose.world(disc.centre);
+                add(c - Vec2::repeat(disc.radius));
+                add(c + Vec2::repeat(disc.radius));
             }
         }
         for &m in &f.marks {
-            b.add(m);
+            add(m);
         }
         for t in &d.traces {
-            b.add(f.poses[t.body].world(t.local));
+            add(f.poses[t.body].world(t.local));
         }
     }
-    for p in &d.sketch.pivots {
-        b.add(p.at);
+    if d.camera == Camera::Fixed {
+        for p in d
+            .sketch
+            .pivots
+            .iter()
+            .map(|p| &p.at)
+            .chain(d.paths.iter().flatten())
+        {
+            b.add(*p);
+        }
     }
     if b.is_empty() {
         b.add(Vec2::zeros());
@@ -348,12 +366,29 @@ pub(super) fn render(
         num(lay.tx, 3),
         num(lay.ty, 3)
     );
+    // The camera's path: the world box it sweeps, and its animation.
+    let offsets: Vec<Vec2> = moving.iter().map(|f| camera_offset(d, first, f)).collect();
+    let mut travelled = lay.bounds;
+    for c in all.iter().map(|f| camera_offset(d, first, f)) {
+        travelled.add(lay.bounds.lo + c);
+        travelled.add(lay.bounds.hi + c);
+    }
+    if let Some(timing) = timing {
+        if offsets.iter().any(|c| c.x != 0.0) {
+            let values: Vec<String> = offsets.iter().map(|c| format!("{} 0", mm(-c.x))).collect();
+            let _ = write!(
+                out,
+                "<animateTransform attributeName=\"transform\" type=\"translate\" additive=\"sum\" values=\"{}\" {timing}/>",
+                values.join(";")
+            );
+        }
+    }
     let px = |v: f64| num(lay.px(v) * MM, 3);
     let world_px = |v: f64| lay.px(v); // m
 
     // Ground lines, hatched on their right.
     for g in &d.sketch.ground_lines {
-        if let Some((a, b)) = clip_line(g, &lay.bounds, world_px(st.margin_px + st.pivot_size_px)) {
+        if let Some((a, b)) = clip_line(g, &travelled, world_px(st.margin_px + st.pivot_size_px)) {
             let n = Vec2::new(g.direction.y, -g.direction.x);
             let step = world_px(10.0);
             let h = world_px(7.0);
@@ -398,29 +433,23 @@ pub(super) fn render(
             px(1.2)
         );
     }
-    // Traces over the history.
-    if history.len() > 1 {
-        for (k, t) in d.traces.iter().enumerate() {
-            let color = xml_escape(&st.trace_colors[k % st.trace_colors.len()]);
-            let mut pts = String::new();
-            let mut last = String::new();
-            for f in history {
-                let p = pt(f.poses[t.body].world(t.local));
-                if p != last {
-                    if !pts.is_empty() {
-                        pts.push(' ');
-                    }
-                    pts.push_str(&p);
-                    last = p;
-                }
-            }
-            let _ = writeln!(
-                out,
-                "<polyline class=\"trace\" data-body=\"{}\" points=\"{pts}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{}\"/>",
-                t.body,
-                px(st.trace_width_px)
-            );
-        }
+    // Traces over the history, then the given paths.
+    let traced = d.traces.iter().filter(|_| history.len() > 1).map(|t| {
+        let path: Vec<Vec2> = history
+            .iter()
+            .map(|f| f.poses[t.body].world(t.local))
+            .collect();
+        (format!(" data-body=\"{}\"", t.body), path)
+    });
+    let given = d.paths.iter().map(|p| (String::new(), p.clone()));
+    for (k, (attr, path)) in traced.chain(given).enumerate() {
+        let color = xml_escape(&st.trace_colors[k % st.trace_colors.len()]);
+        let _ = writeln!(
+            out,
+            "<polyline class=\"trace\"{attr} points=\"{}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{}\"/>",
+            polyline_points(&path),
+            px(st.trace_width_px)
+        );
     }
     // Links of every moving body.
     for (i, shape) in d.sketch.bodies.iter().enumerate().skip(1) {
@@ -547,6 +576,31 @@ pub(super) fn render(
     }
     out.push_str("</svg>\n");
     Ok(out)
+}
+
+/// The points of a trace polyline (mm, repeated points once), closed when it ends within
+/// one step of its start (a full crank turn).
+fn polyline_points(path: &[Vec2]) -> String {
+    let longest_step = path
+        .windows(2)
+        .map(|w| (w[1] - w[0]).norm())
+        .fold(0.0, f64::max);
+    let closes = path.len() > 2
+        && longest_step > 0.0
+        && (path[path.len() - 1] - path[0]).norm() <= 1.5 * longest_step;
+    let mut pts = String::new();
+    let mut last = String::new();
+    for &q in path.iter().chain(path.first().filter(|_| closes)) {
+        let p = pt(q);
+        if p != last {
+            if !pts.is_empty() {
+                pts.push(' ');
+            }
+            pts.push_str(&p);
+            last = p;
+        }
+    }
+    pts
 }
 
 enum Link {

@@ -1,7 +1,7 @@
 //! Pictures of the walking machine: every body's pose in the ground frame at a walk
 //! sample, the machine's sketch, and the animated SVG of a walk.
 
-use crate::draw::{AnimationOptions, Drawing, Frame, Interpolation, Pose, Sketch, Style};
+use crate::draw::{AnimationOptions, Camera, Drawing, Frame, Interpolation, Pose, Sketch, Style};
 use crate::error::{positive, Error};
 use crate::math::Vec2;
 use crate::quadruped::{bodies, Leg, Machine, Walk, WalkSample};
@@ -26,7 +26,10 @@ pub struct WalkPicture {
     /// Frames per second of the animation. Default 50 (never more than the walk's
     /// samples: a frame is a sample).
     pub frames_per_second: f64,
-    /// Style. Default: [`Style::default`] 1600 px wide.
+    /// What the view holds still. Default [`Camera::Follow`] the frame (the machine stays
+    /// in the picture, the ground scrolls by); [`Camera::Fixed`] shows the whole way walked.
+    pub camera: Camera,
+    /// Style. Default: [`Style::default`] with thinner bars (4 px) and smaller joints (3 px).
     pub style: Style,
 }
 
@@ -36,12 +39,13 @@ impl Default for WalkPicture {
             start: 0.0,
             duration: 2.0,
             frames_per_second: 50.0,
+            camera: Camera::Follow {
+                body: bodies::FRAME,
+            },
             style: Style {
-                width_px: 1600.0,
-                bar_width_px: 3.0,
-                joint_radius_px: 2.0,
-                pivot_size_px: 8.0,
-                mark_radius_px: 4.0,
+                bar_width_px: 4.0,
+                joint_radius_px: 3.0,
+                mark_radius_px: 5.0,
                 ..Style::default()
             },
         }
@@ -201,9 +205,22 @@ impl Machine {
             picture.duration,
             picture.frames_per_second,
         )?;
-        let mut drawing = Drawing::new(self.sketch()?).with_style(picture.style.clone());
-        for leg in Leg::ALL {
-            drawing = drawing.with_trace(bodies::leg_link(leg.index(), 8), self.foot_local(leg))?;
+        let mut drawing = Drawing::new(self.sketch()?)
+            .with_style(picture.style.clone())
+            .with_camera(picture.camera)?;
+        // The feet's paths from every sample of the window (finer than the frames).
+        let window = walk
+            .samples
+            .iter()
+            .filter(|s| s.t >= picture.start - 1e-9 && s.t <= picture.start + span + 1e-9);
+        let mut paths: [Vec<Vec2>; 4] = Default::default();
+        for s in window {
+            for leg in Leg::ALL {
+                paths[leg.index()].push(s.feet[leg.index()]);
+            }
+        }
+        for path in &paths {
+            drawing = drawing.with_path(path)?;
         }
         drawing.animate(
             &frames,
