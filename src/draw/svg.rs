@@ -245,17 +245,14 @@ fn timing(o: &AnimationOptions) -> String {
     )
 }
 
-/// Translate and rotate values of body `i` over the frames, angles unwrapped so a linear
-/// blend never spins the long way round; `None` for a part that never changes.
-fn body_values(frames: &[&Frame], i: usize) -> (Option<String>, Option<String>) {
-    let first = frames[0].poses[i];
-    let mut tr = String::new();
-    let mut rot = String::new();
-    let (mut moves, mut turns) = (false, false);
-    let first_t = format!("{} {}", mm(first.origin.x), mm(first.origin.y));
-    let first_r = deg(first.angle);
-    let mut angle = first.angle;
-    let mut prev = first.angle;
+/// Translate and rotate values (`;`-separated) of body `i` over the frames, angles
+/// unwrapped so a linear blend never spins the long way round; `None` when the body's
+/// pose never changes.
+fn body_values(frames: &[&Frame], i: usize) -> Option<(String, String)> {
+    let mut tr: Vec<String> = Vec::with_capacity(frames.len());
+    let mut rot: Vec<String> = Vec::with_capacity(frames.len());
+    let mut angle = frames[0].poses[i].angle;
+    let mut prev = angle;
     for (k, f) in frames.iter().enumerate() {
         let p = f.poses[i];
         if k > 0 {
@@ -263,17 +260,12 @@ fn body_values(frames: &[&Frame], i: usize) -> (Option<String>, Option<String>) 
             angle += (step + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                 - std::f64::consts::PI;
             prev = p.angle;
-            tr.push(';');
-            rot.push(';');
         }
-        let t = format!("{} {}", mm(p.origin.x), mm(p.origin.y));
-        let r = if k == 0 { first_r.clone() } else { deg(angle) };
-        moves |= t != first_t;
-        turns |= r != first_r;
-        tr.push_str(&t);
-        rot.push_str(&r);
+        tr.push(format!("{} {}", mm(p.origin.x), mm(p.origin.y)));
+        rot.push(deg(angle));
     }
-    (moves.then_some(tr), turns.then_some(rot))
+    let still = tr.iter().all(|t| *t == tr[0]) && rot.iter().all(|r| *r == rot[0]);
+    (!still).then(|| (tr.join(";"), rot.join(";")))
 }
 
 fn pose_transform(p: &Pose) -> String {
@@ -285,37 +277,19 @@ fn pose_transform(p: &Pose) -> String {
     )
 }
 
-/// Opens a body group at the first frame's pose, with its animation when there is one.
+/// Opens a body group at the first frame's pose, with its animation (a translate, then a
+/// rotate added to it) when there is one and the body moves.
 fn open_body_group(out: &mut String, class: &str, i: usize, frames: &[&Frame], anim: Option<&str>) {
     let _ = write!(
         out,
         "<g class=\"{class}\" data-body=\"{i}\" transform=\"{}\">",
         pose_transform(&frames[0].poses[i])
     );
-    if let Some(timing) = anim {
-        let (tr, rot) = body_values(frames, i);
-        let (tr, rot) = match (tr, rot) {
-            (None, None) => (None, None),
-            (tr, rot) => (
-                Some(tr.unwrap_or_else(|| {
-                    let p = frames[0].poses[i].origin;
-                    vec![format!("{} {}", mm(p.x), mm(p.y)); frames.len()].join(";")
-                })),
-                rot,
-            ),
-        };
-        if let Some(tr) = tr {
-            let _ = write!(
-                out,
-                "<animateTransform attributeName=\"transform\" type=\"translate\" values=\"{tr}\" {timing}/>"
-            );
-            let rot =
-                rot.unwrap_or_else(|| vec![deg(frames[0].poses[i].angle); frames.len()].join(";"));
-            let _ = write!(
-                out,
-                "<animateTransform attributeName=\"transform\" type=\"rotate\" additive=\"sum\" values=\"{rot}\" {timing}/>"
-            );
-        }
+    if let (Some(timing), Some((tr, rot))) = (anim, body_values(frames, i)) {
+        let _ = write!(
+            out,
+            "<animateTransform attributeName=\"transform\" type=\"translate\" values=\"{tr}\" {timing}/><animateTransform attributeName=\"transform\" type=\"rotate\" additive=\"sum\" values=\"{rot}\" {timing}/>"
+        );
     }
 }
 
