@@ -10,18 +10,24 @@ pub mod integrate;
 pub use error::{Error, Result};
 pub mod draw;
 pub mod eom;
+pub mod forces;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+#[cfg(feature = "serde")]
+pub mod model;
 pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
 pub mod reference;
+pub mod simulate;
+pub mod sweep;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
-    PointForce, SpringDamper, Terms, Torque, TorqueLaw, TorsionSpringDamper,
+    PointForce, SpringDamper, Terms, Torque, TorqueLaw, TorsionSpringDamper, Wrench,
 };
+pub use forces::{ForceAnalysis, Reactions};
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
     Assembly, BodyId, FourBar, GrashofClass, InputRange, JointId, JointKind, Linkage,
