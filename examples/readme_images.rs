@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release --example readme_images`
 
-use linkdyn::draw::{self, AnimationOptions, Drawing, Sketch, Style};
+use linkdyn::draw::{self, AnimationOptions, Drawing, Style};
 use linkdyn::quadruped::*;
 use linkdyn::reference::four_bar;
 use linkdyn::{Assembly, Vec2};
@@ -17,12 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     fs::create_dir_all(&dir)?;
 
     // A Grashof crank-rocker (mm: ground 100, crank 30, coupler 90, rocker 70) with a
-    // coupler point off the coupler line, so the coupler is a triangular plate.
+    // coupler point off the coupler line (traced, so the coupler is a triangular plate).
     let (fb, _) = four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0)?;
     let coupler_point = Vec2::new(0.05, 0.035);
-    let mut sketch = Sketch::of(&fb);
-    sketch.bodies[2].add_outline_point(coupler_point);
-    let drawing = Drawing::new(sketch)
+    let drawing = Drawing::of(&fb)
         .with_style(Style {
             width_px: 640.0,
             height_px: 480.0,

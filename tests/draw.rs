@@ -147,6 +147,12 @@ fn trace_follows_the_coupler_point() {
         .svg(&frames[0], &frames)
         .unwrap();
     let doc = roxmltree::Document::parse(&svg).unwrap();
+    // The traced point joins the coupler's outline: a triangle through B, C and the point.
+    let plate = doc
+        .descendants()
+        .find(|n| n.has_tag_name("polygon"))
+        .unwrap();
+    assert_eq!(plate.attribute("points").unwrap().split(' ').count(), 3);
     let trace = doc
         .descendants()
         .find(|n| n.attribute("class") == Some("trace"))

@@ -323,6 +323,7 @@ impl Drawing {
 
     /// Adds a traced point: `local` (m) on body `body`; its path over the frames is drawn
     /// as a polyline, closed when it ends within one step of its start (a full crank turn).
+    /// The point joins the body's outline, so the body reaches it (a coupler plate, a foot).
     ///
     /// # Errors
     /// [`Error::UnknownIndex`] for a body the sketch does not have,
@@ -338,6 +339,9 @@ impl Drawing {
         }
         finite(|| format!("trace point x on body {body}"), local.x)?;
         finite(|| format!("trace point y on body {body}"), local.y)?;
+        if body != 0 {
+            self.sketch.bodies[body].add_outline_point(local);
+        }
         self.traces.push(Trace { body, local });
         Ok(self)
     }
