@@ -326,3 +326,13 @@ fn following_camera_moves_the_world_and_keeps_the_first_frame() {
         Err(Error::UnknownIndex { index: 4, .. })
     ));
 }
+
+#[test]
+fn linkage_without_joints_still_gives_a_valid_document() {
+    // The closed-form FourBar shows no joints: nothing to draw, but no error and no NaN.
+    let fb = linkdyn::FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).unwrap();
+    let svg = draw::svg(&fb, &fb.solve_new(0.4).unwrap()).unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed XML");
+    assert_eq!(count_class(&doc, "body"), 0);
+    assert!(!svg.contains("NaN") && !svg.contains("inf"));
+}
