@@ -8,6 +8,7 @@ pub mod error;
 pub mod integrate;
 
 pub use error::{Error, Result};
+pub mod draw;
 pub mod eom;
 pub mod forces;
 pub mod kinematics;
@@ -19,8 +20,8 @@ pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
 pub mod reference;
-pub mod sweep;
 pub mod simulate;
+pub mod sweep;
 
 pub use eom::{
     cross_inertia, impact_speed, GeneralisedEom, Gravity, Load, LoadContext, MassProperties,
