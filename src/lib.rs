@@ -8,15 +8,19 @@ pub mod error;
 pub mod integrate;
 
 pub use error::{Error, Result};
+pub mod draw;
 pub mod eom;
 pub mod forces;
 pub mod kinematics;
 pub mod linkage;
 mod math;
+#[cfg(feature = "serde")]
+pub mod model;
 pub mod plot;
 #[cfg(feature = "quadruped")]
 pub mod quadruped;
 pub mod reference;
+pub mod simulate;
 pub mod sweep;
 
 pub use eom::{

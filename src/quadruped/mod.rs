@@ -11,6 +11,7 @@ pub mod calibrate;
 mod gait;
 mod geometry;
 mod machine;
+mod picture;
 mod tabulated;
 mod walk;
 
@@ -19,6 +20,7 @@ pub use geometry::{LegDimensions, LegPose, LegSide};
 pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
 };
+pub use picture::WalkPicture;
 pub use tabulated::{TabulatedWalk, TabulatedWalkSample, WalkTableErrors, WalkTables};
 pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkSample};
 
