@@ -7,6 +7,7 @@ use linkdyn::quadruped::{
 };
 use linkdyn::{Error, Linkage};
 use std::f64::consts::TAU;
+use std::sync::OnceLock;
 
 /// Intervals per crank turn that bring the 10 s walk within 1e-8 rad (see docs/performance.md
 /// for coarser tables).
@@ -21,18 +22,22 @@ fn machine() -> Machine {
     .unwrap()
 }
 
-fn tables(m: &Machine, options: &WalkOptions) -> WalkTables {
-    let t = WalkTables::new(
-        m,
-        options,
-        &TableOptions {
-            intervals: INTERVALS,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    eprintln!("{t:?}");
-    t
+/// The tables for the default drive, gravity and slope, built once for all tests here.
+fn tables(m: &Machine) -> &'static WalkTables {
+    static TABLES: OnceLock<WalkTables> = OnceLock::new();
+    TABLES.get_or_init(|| {
+        let t = WalkTables::new(
+            m,
+            &WalkOptions::default(),
+            &TableOptions {
+                intervals: INTERVALS,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        eprintln!("{t:?}");
+        t
+    })
 }
 
 /// Largest |Δθ| over the samples (rad) and |Δt| over the switches (s); panics if the
@@ -137,7 +142,7 @@ fn walk_on_tables_follows_the_exact_walk_within_1e_8_rad_over_10_s() {
         ..Default::default()
     };
     let exact = m.walk(&options).unwrap();
-    let tables = tables(&m, &options);
+    let tables = tables(&m);
     let e = tables.errors();
     assert!(e.foot_height < 1e-13 && e.cross_inertia < 1e-12, "{e:?}");
     for k in e.eom {
@@ -160,8 +165,7 @@ fn walk_on_tables_follows_the_exact_walk_within_1e_8_rad_over_10_s() {
 #[test]
 fn one_build_serves_a_torque_sweep() {
     let m = machine();
-    let built = WalkOptions::default();
-    let tables = tables(&m, &built);
+    let tables = tables(&m);
     for torque in [0.003, 0.006] {
         let options = WalkOptions {
             torque,
@@ -238,4 +242,30 @@ fn tables_refuse_a_walk_they_were_not_built_for() {
             "{options:?}"
         );
     }
+}
+
+#[test]
+fn tables_can_be_shared_across_threads() {
+    fn shared<T: Send + Sync>() {}
+    shared::<WalkTables>();
+    shared::<linkdyn::eom::TabulatedEom>();
+    // Two walks of a torque sweep on two threads from one build.
+    let m = machine();
+    let t = tables(&m);
+    let walks: Vec<_> = std::thread::scope(|s| {
+        [0.004, 0.005]
+            .map(|torque| {
+                s.spawn(move || {
+                    t.walk(&WalkOptions {
+                        torque,
+                        duration: 1.0,
+                        ..Default::default()
+                    })
+                    .unwrap()
+                })
+            })
+            .map(|h| h.join().unwrap())
+            .to_vec()
+    });
+    assert!(walks[1].samples.last().unwrap().theta < walks[0].samples.last().unwrap().theta);
 }

@@ -9,11 +9,14 @@
 //! against linkages pinned elsewhere with other wheel angles, and the periodic table
 //! refuses to build if its ends disagree).
 
-use crate::eom::{Extent, HermiteTable, TableErrors, TableOptions, TabulatedEom, Terms};
+use crate::eom::{
+    Extent, Gravity, HermiteTable, TableErrors, TableOptions, TabulatedEom, Terms, Torque,
+    TorqueLaw,
+};
 use crate::error::{finite, non_negative, positive};
 use crate::integrate::{Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, State};
 use crate::kinematics::Configuration;
-use crate::linkage::{Linkage, PlanarLinkage};
+use crate::linkage::Linkage;
 use crate::quadruped::{bodies, Drive, ImpactLaw, Leg, Machine, Switch, WalkOptions};
 use crate::{Error, Load, Result};
 use std::f64::consts::TAU;
@@ -68,8 +71,6 @@ pub struct WalkTables {
     drive: Drive,
     gravity: f64,
     slope: f64,
-    /// The support linkage of LF pinned at x = 0, for the run's loads.
-    linkage: PlanarLinkage,
     supports: Vec<SupportTables>,
     errors: WalkTableErrors,
 }
@@ -220,7 +221,6 @@ impl WalkTables {
             drive: options.drive,
             gravity: options.gravity,
             slope: options.slope,
-            linkage: linkages.swap_remove(0),
             supports,
             errors,
         })
@@ -283,14 +283,14 @@ impl WalkTables {
                 reason: "differs from the tables; build tables for it",
             });
         }
-        let run = self.machine.eom(self.linkage.clone(), options)?;
+        let loads = run_loads(options)?;
         for s in &self.supports {
-            s.eom.check_loads(run.loads())?;
+            s.eom.check_loads(&loads)?;
         }
         let support = self.machine.support_leg(options.theta0)?;
         let mut sys = TableWalk {
             tables: self,
-            loads: run.loads(),
+            loads: &loads,
             support,
             others: others(support),
             impact: options.impact,
@@ -332,10 +332,9 @@ impl WalkTables {
                 pi += 1;
             }
             let support = phases[pi].1;
-            let terms: Terms =
-                self.supports[support.index()]
-                    .eom
-                    .terms(run.loads(), t, y[0], y[1])?;
+            let terms: Terms = self.supports[support.index()]
+                .eom
+                .terms(&loads, t, y[0], y[1])?;
             samples.push(TabulatedWalkSample {
                 t,
                 theta: y[0],
@@ -351,6 +350,25 @@ impl WalkTables {
             steps: outcome.stats.accepted,
         })
     }
+}
+
+/// The loads of [`Machine::eom`] for `options` (the drive torque in the forward sense on
+/// its shaft against the frame, then gravity), without a linkage: the tables hold none, so
+/// they are `Sync` and one build can serve walks on every core. [`TabulatedEom::check_loads`]
+/// holds them to the loads the tables were built with.
+fn run_loads(options: &WalkOptions) -> Result<Vec<Box<dyn Load>>> {
+    let (on, reaction) = match options.drive {
+        Drive::CrankShaft => (bodies::CRANK, bodies::FRAME),
+        Drive::WheelShaft => (bodies::WHEEL, bodies::FRAME),
+    };
+    Ok(vec![
+        Box::new(Torque::new(
+            on,
+            reaction,
+            TorqueLaw::Constant(-options.torque),
+        )?),
+        Box::new(Gravity::on_slope(options.gravity, options.slope)?),
+    ])
 }
 
 /// Event quantities with foot `s` on the ground, (value, d/dθ) per channel.
