@@ -71,7 +71,7 @@ impl BodyKinematics {
 /// It is also the solver's memory: solving again from it starts at its q, which keeps the
 /// assembly branch continuous. Create one with [`Linkage::configuration`](crate::Linkage::configuration)
 /// and reuse it; solving into it does not allocate.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Configuration {
     theta: f64,
     solved: bool,
@@ -79,6 +79,30 @@ pub struct Configuration {
     q: Vec<f64>,
     q_h: Vec<f64>,
     q_h_prime: Vec<f64>,
+}
+
+impl Clone for Configuration {
+    fn clone(&self) -> Self {
+        Self {
+            theta: self.theta,
+            solved: self.solved,
+            bodies: self.bodies.clone(),
+            q: self.q.clone(),
+            q_h: self.q_h.clone(),
+            q_h_prime: self.q_h_prime.clone(),
+        }
+    }
+
+    /// Copies into the existing buffers: no allocation when the sizes match (the solver
+    /// keeps a previous configuration this way on every step).
+    fn clone_from(&mut self, source: &Self) {
+        self.theta = source.theta;
+        self.solved = source.solved;
+        self.bodies.clone_from(&source.bodies);
+        self.q.clone_from(&source.q);
+        self.q_h.clone_from(&source.q_h);
+        self.q_h_prime.clone_from(&source.q_h_prime);
+    }
 }
 
 impl Configuration {

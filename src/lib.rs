@@ -24,6 +24,6 @@ pub use eom::{
 pub use kinematics::{BodyKinematics, Configuration, PointKinematics};
 pub use linkage::{
     Assembly, BodyId, FourBar, GrashofClass, InputRange, JointId, JointKind, Linkage,
-    PlanarBuilder, PlanarLinkage, SliderCrank, SolverOptions, Topology,
+    PlanarBuilder, PlanarLinkage, SliderCrank, SolveMethod, SolverOptions, Topology,
 };
 pub use math::{perp, rotate, Vec2};

@@ -1,6 +1,7 @@
 //! Mechanisms: the [`Linkage`] trait, the generic [`PlanarLinkage`], closed-form
 //! reference mechanisms, mobility and Grashof classification.
 
+mod dyad;
 mod four_bar;
 mod mobility;
 mod planar;
@@ -9,7 +10,7 @@ mod slider_crank;
 pub use four_bar::{Assembly, FourBar, GrashofClass, InputRange};
 pub use mobility::Topology;
 pub use planar::{
-    BodyId, JointId, JointKind, JointView, PlanarBuilder, PlanarLinkage, SolverOptions,
+    BodyId, JointId, JointKind, JointView, PlanarBuilder, PlanarLinkage, SolveMethod, SolverOptions,
 };
 pub use slider_crank::SliderCrank;
 

@@ -9,6 +9,7 @@
 //! equation φ_b − φ_a − δ = 0 and the input adds φ_b − φ_a − θ = 0 (or s − θ = 0). The
 //! system is square exactly when the Grübler–Kutzbach mobility is 1.
 
+use super::dyad::{Context, DyadScratch, Plan};
 use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
 use crate::linkage::{Linkage, Topology};
@@ -89,6 +90,23 @@ pub struct SolverOptions {
     /// the step is halved and, at the smallest step, reported as
     /// [`Error::BranchJump`]. Default 0.5.
     pub branch_tolerance: f64,
+    /// How positions are solved. Default [`SolveMethod::Structural`].
+    pub method: SolveMethod,
+}
+
+/// How a [`PlanarLinkage`] solves its positions and coefficients.
+///
+/// Both methods give the same configuration to round-off (a test holds them to 1e-12);
+/// they differ in speed and in how an assembly branch is kept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SolveMethod {
+    /// Dyads (RRR, RRP) found from the topology at build time are placed in closed form
+    /// in sequence, each with the branch of the first assembly; Newton only for what does
+    /// not decompose. Falls back to [`SolveMethod::Newton`] when nothing decomposes.
+    #[default]
+    Structural,
+    /// Damped Newton on all loop equations with a Taylor predictor and a branch check.
+    Newton,
 }
 
 impl Default for SolverOptions {
@@ -99,16 +117,17 @@ impl Default for SolverOptions {
             singular_ratio: 1e9,
             max_step: 0.2,
             branch_tolerance: 0.5,
+            method: SolveMethod::Structural,
         }
     }
 }
 
 /// A linear function of q: c0 + Σ coef·q[index].
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Affine {
+pub(super) struct Affine {
     c0: f64,
-    terms: [(usize, f64); 2],
-    len: usize,
+    pub(super) terms: [(usize, f64); 2],
+    pub(super) len: usize,
 }
 
 impl Affine {
@@ -131,18 +150,18 @@ impl Affine {
 
 /// One side of a joint: a point p0 + λ(q)·w on a body (λ = 0 for fixed points).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Side {
-    body: usize,
-    p0: Vec2,
-    w: Vec2,
-    lambda: Affine,
+pub(super) struct Side {
+    pub(super) body: usize,
+    pub(super) p0: Vec2,
+    pub(super) w: Vec2,
+    pub(super) lambda: Affine,
 }
 
 impl Side {
-    fn has_lambda(&self) -> bool {
+    pub(super) fn has_lambda(&self) -> bool {
         self.lambda.len > 0
     }
-    fn local(&self, q: &[f64]) -> Vec2 {
+    pub(super) fn local(&self, q: &[f64]) -> Vec2 {
         if self.has_lambda() {
             self.p0 + self.w * self.lambda.eval(q)
         } else {
@@ -152,11 +171,11 @@ impl Side {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-struct Joint {
-    kind: JointKind,
-    sides: [Side; 2],
+pub(super) struct Joint {
+    pub(super) kind: JointKind,
+    pub(super) sides: [Side; 2],
     /// For prismatic pairs, the angle offset δ = φ_b − φ_a and the slide's q index.
-    prismatic: Option<(f64, usize)>,
+    pub(super) prismatic: Option<(f64, usize)>,
 }
 
 /// A term of a loop: sign·(W(to) − W(from)) on one body.
@@ -201,6 +220,7 @@ struct Scratch {
     sc: Vec<(f64, f64)>,
     origin: Vec<Vec2>,
     prev: Option<Configuration>,
+    dyad: Option<DyadScratch>,
 }
 
 /// Builder of a [`PlanarLinkage`] from parts: bodies with approximate angles, joints with
@@ -373,6 +393,9 @@ pub struct PlanarLinkage {
     options: SolverOptions,
     reference: Configuration,
     reference_theta: f64,
+    input_joint: usize,
+    cut_joints: Vec<usize>,
+    plan: Option<Plan>,
     scratch: RefCell<Option<Scratch>>,
 }
 
@@ -389,6 +412,9 @@ impl Clone for PlanarLinkage {
             options: self.options,
             reference: self.reference.clone(),
             reference_theta: self.reference_theta,
+            input_joint: self.input_joint,
+            cut_joints: self.cut_joints.clone(),
+            plan: self.plan.clone(),
             scratch: RefCell::new(None),
         }
     }
@@ -700,6 +726,7 @@ impl PlanarLinkage {
             },
         };
         let n_q = n_angles + n_slides;
+        let cut_joints = loops.iter().map(|l| l.cut_joint).collect();
         let mut linkage = PlanarLinkage {
             names: bld.names.clone(),
             joints,
@@ -711,6 +738,9 @@ impl PlanarLinkage {
             options: bld.options,
             reference: Configuration::new(n_bodies, n_q),
             reference_theta: theta0,
+            input_joint: ij.0,
+            cut_joints,
+            plan: None,
             scratch: RefCell::new(None),
         };
         debug_assert_eq!(linkage.equation_count(), n_q);
@@ -724,7 +754,9 @@ impl PlanarLinkage {
         let scratch = guard.get_or_insert_with(|| linkage.new_scratch());
         linkage.newton(theta0, &mut cfg, scratch)?;
         drop(guard);
+        linkage.plan = Plan::new(&linkage.context(), &cfg);
         linkage.reference = cfg;
+        *linkage.scratch.borrow_mut() = None;
         Ok(linkage)
     }
 
@@ -745,6 +777,45 @@ impl PlanarLinkage {
             sc: vec![(0.0, 1.0); self.names.len()],
             origin: vec![Vec2::zeros(); self.names.len()],
             prev: None,
+            dyad: self
+                .plan
+                .as_ref()
+                .map(|p| p.scratch(self.names.len(), self.n_q)),
+        }
+    }
+
+    fn context(&self) -> Context<'_> {
+        Context {
+            joints: &self.joints,
+            n_bodies: self.names.len(),
+            input_joint: self.input_joint,
+            scale: self.scale,
+            loop_cut_joints: &self.cut_joints,
+            tolerance: self.options.tolerance,
+            max_iterations: self.options.max_iterations,
+            singular_ratio: self.options.singular_ratio,
+        }
+    }
+
+    /// The plan in use, unless the options force Newton.
+    fn structural(&self) -> Option<&Plan> {
+        match self.options.method {
+            SolveMethod::Structural => self.plan.as_ref(),
+            SolveMethod::Newton => None,
+        }
+    }
+
+    /// Whether solves use the structural (dyad) decomposition: some dyad was found and
+    /// [`SolverOptions::method`] does not force Newton.
+    pub fn is_structural(&self) -> bool {
+        self.structural().is_some()
+    }
+
+    /// Solves at `theta` from the predicted q in `cfg` by the method in force.
+    fn solve_point(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
+        match (self.structural(), s.dyad.as_mut()) {
+            (Some(plan), Some(ds)) => plan.solve(&self.context(), theta, cfg, ds),
+            _ => self.newton(theta, cfg, s),
         }
     }
 
@@ -766,6 +837,30 @@ impl PlanarLinkage {
     /// The reference assembly solved by [`PlanarBuilder::build`].
     pub fn reference(&self) -> &Configuration {
         &self.reference
+    }
+
+    /// The same linkage solved with other options (for instance
+    /// [`SolveMethod::Newton`] to compare with the structural path). The reference
+    /// assembly and the decomposition are kept.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::{reference, Assembly, Linkage, SolveMethod, SolverOptions};
+    /// let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0)?;
+    /// assert!(fb.is_structural());
+    /// let newton = fb.clone().with_options(SolverOptions {
+    ///     method: SolveMethod::Newton,
+    ///     ..Default::default()
+    /// });
+    /// assert!(!newton.is_structural());
+    /// let (a, b) = (fb.solve_new(1.0)?, newton.solve_new(1.0)?);
+    /// assert!((a.body(3).h - b.body(3).h).abs() < 1e-12);
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn with_options(mut self, options: SolverOptions) -> Self {
+        self.options = options;
+        *self.scratch.get_mut() = None;
+        self
     }
 
     /// The solver options in force.
@@ -1082,8 +1177,10 @@ impl PlanarLinkage {
                 parts.q[i] += parts.q_h[i] * dt + 0.5 * parts.q_h_prime[i] * dt * dt;
             }
         }
-        let outcome = self.newton(theta, cfg, s);
+        let outcome = self.solve_point(theta, cfg, s);
         let jump = match outcome {
+            // A closed-form branch is explicit: nothing to check.
+            Ok(()) if self.structural().is_some_and(Plan::is_closed_form) => None,
             Ok(()) => self.branch_check(theta, dt, prev, cfg),
             Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
                 theta,
@@ -1159,7 +1256,7 @@ impl PlanarLinkage {
 }
 
 /// World position of a side point and its first and second θ-derivatives.
-fn side_point(
+pub(super) fn side_point(
     body: &BodyKinematics,
     sd: &Side,
     sc: (f64, f64),

@@ -1,0 +1,1222 @@
+//! Structural decomposition of a [`PlanarLinkage`](super::PlanarLinkage): dyads solved in
+//! closed form, Newton only for what is left.
+//!
+//! At `build()` time the topology is read from the input joint outwards. The *base* is
+//! the input joint's reference body (the ground when the input touches it); the input
+//! body's pose relative to the base follows from θ alone. Then, as long as one exists, a
+//! *dyad* — two unknown bodies X, Y joined by a revolute pair, X joined to a known body by
+//! a revolute pair and Y by a revolute (RRR) or a prismatic pair (RRP) — is placed in
+//! closed form (two circles, or a circle and a line, with the root fixed by a branch sign
+//! read from the first assembly). Its velocity and acceleration coefficients come from the
+//! dyad's own 2×2 linear system. Every pose in this cluster is relative to the base.
+//!
+//! What does not decompose (bodies outside the cluster, the joints among them, and the
+//! base's own placement when it is not the ground — for instance a walking machine whose
+//! frame is placed by a foot pin and a rolling wheel) is solved by a small Newton in
+//! maximal coordinates: each remaining body and the cluster as a whole get a pose
+//! (x, y, φ), each remaining prismatic pair its slide. Its coefficients follow from the
+//! same Jacobian with the cluster's relative motion as the θ-dependent part.
+
+use super::planar::{side_point, Joint};
+use crate::error::Error;
+use crate::kinematics::{BodyKinematics, Configuration};
+use crate::linkage::JointKind;
+use crate::math::{perp, DenseLu, Vec2};
+use crate::Result;
+use std::f64::consts::PI;
+
+/// Pose of a body (relative to the base, or absolute) with its first and second
+/// θ-derivatives; the rotation is kept as (sin φ, cos φ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Motion {
+    angle: f64,
+    s: f64,
+    c: f64,
+    o: Vec2,
+    h: f64,
+    hp: f64,
+    oh: Vec2,
+    ohp: Vec2,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Self {
+            angle: 0.0,
+            s: 0.0,
+            c: 1.0,
+            o: Vec2::zeros(),
+            h: 0.0,
+            hp: 0.0,
+            oh: Vec2::zeros(),
+            ohp: Vec2::zeros(),
+        }
+    }
+}
+
+impl Motion {
+    #[inline]
+    fn rot(&self, v: Vec2) -> Vec2 {
+        Vec2::new(self.c * v.x - self.s * v.y, self.s * v.x + self.c * v.y)
+    }
+
+    /// A fixed local point: position, first and second derivatives.
+    #[inline]
+    fn point(&self, local: Vec2) -> (Vec2, Vec2, Vec2) {
+        let r = self.rot(local);
+        let rp = perp(r);
+        (
+            self.o + r,
+            self.oh + rp * self.h,
+            self.ohp + rp * self.hp - r * (self.h * self.h),
+        )
+    }
+
+    /// `rel` (relative to `self`) made absolute.
+    #[inline]
+    fn compose(&self, rel: &Motion) -> Motion {
+        let ro = self.rot(rel.o);
+        let roh = self.rot(rel.oh);
+        let rp = perp(ro);
+        Motion {
+            angle: self.angle + rel.angle,
+            s: self.s * rel.c + self.c * rel.s,
+            c: self.c * rel.c - self.s * rel.s,
+            o: self.o + ro,
+            h: self.h + rel.h,
+            hp: self.hp + rel.hp,
+            oh: self.oh + rp * self.h + roh,
+            ohp: self.ohp + rp * self.hp - ro * (self.h * self.h)
+                + perp(roh) * (2.0 * self.h)
+                + self.rot(rel.ohp),
+        }
+    }
+
+    fn kinematics(&self) -> BodyKinematics {
+        BodyKinematics {
+            angle: self.angle,
+            h: self.h,
+            h_prime: self.hp,
+            origin: self.o,
+            origin_h: self.oh,
+            origin_h_prime: self.ohp,
+        }
+    }
+}
+
+/// The input body's pose relative to the base.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum InputStep {
+    /// φ = σθ, the point `p_body` of the body on the point `p_base` of the base.
+    Revolute {
+        body: usize,
+        sigma: f64,
+        p_base: Vec2,
+        p_body: Vec2,
+    },
+    /// φ = `angle`; the point `p_body + θ·w_body` of the body on `p_base + θ·w_base` of the
+    /// base (one of the two w is the guide direction, the other zero).
+    Slide {
+        body: usize,
+        angle: f64,
+        p_base: Vec2,
+        w_base: Vec2,
+        p_body: Vec2,
+        w_body: Vec2,
+        q: usize,
+    },
+}
+
+/// One dyad of the sequence. X and Y are the unknown bodies, C their common revolute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum DyadStep {
+    /// X pinned at P (point `pa` of known body `a`), Y at Q (point `pb` of known body
+    /// `b`); |PC| = l1, |QC| = l2.
+    Rrr {
+        x: usize,
+        y: usize,
+        a: usize,
+        pa: Vec2,
+        b: usize,
+        pb: Vec2,
+        x_c: Vec2,
+        ex: Vec2,
+        y_c: Vec2,
+        ey: Vec2,
+        l1: f64,
+        l2: f64,
+        /// Sign of (Q − P) × (C − P) in the first assembly.
+        sigma: f64,
+        loop_index: usize,
+    },
+    /// X pinned at P (point `pa` of known body `a`), |PC| = l1; Y keeps the angle
+    /// φ_B + δ of known body `b` and C = K + R_Y·v + s·R_Y·w with K the point `k` of b and
+    /// s the slide q[`q`].
+    Rrp {
+        x: usize,
+        y: usize,
+        a: usize,
+        pa: Vec2,
+        x_c: Vec2,
+        ex: Vec2,
+        l1: f64,
+        b: usize,
+        k: Vec2,
+        delta_sc: (f64, f64),
+        delta: f64,
+        v: Vec2,
+        w: Vec2,
+        y_c: Vec2,
+        q: usize,
+        /// Sign of u · (C − P) in the first assembly.
+        sigma: f64,
+        loop_index: usize,
+    },
+}
+
+/// Where a body's pose lives in the reduced Newton.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Place {
+    /// The ground, or the cluster when the base is the ground: no unknowns.
+    Fixed,
+    /// In the cluster: moves with the base block (columns 0..3) when the base moves.
+    Cluster,
+    /// A remaining body with its own block starting at this column.
+    Free(usize),
+}
+
+/// The reduced Newton over what does not decompose.
+#[derive(Debug, Clone, PartialEq)]
+struct Reduced {
+    /// Base block present (columns 0, 1, 2 = x/scale, y/scale, φ of the base).
+    moving_base: bool,
+    free: Vec<usize>,
+    /// q index → column of a remaining prismatic pair's slide.
+    slides: Vec<(usize, usize)>,
+    joints: Vec<usize>,
+    /// Cluster bodies whose absolute pose the remaining joints need.
+    touched: Vec<usize>,
+    place: Vec<Place>,
+    n: usize,
+}
+
+/// The decomposition found at build time.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Plan {
+    base: usize,
+    input: InputStep,
+    steps: Vec<DyadStep>,
+    /// Cluster bodies other than the base, in solve order.
+    cluster: Vec<usize>,
+    reduced: Option<Reduced>,
+    n_angles: usize,
+    scale: f64,
+}
+
+/// Scratch of the structural path.
+#[derive(Debug, Clone)]
+pub(super) struct DyadScratch {
+    rel: Vec<Motion>,
+    abs: Vec<Motion>,
+    q: Vec<f64>,
+    qh: Vec<f64>,
+    qhh: Vec<f64>,
+    lu: DenseLu,
+    z: Vec<f64>,
+    z_try: Vec<f64>,
+    resid: Vec<f64>,
+    rhs: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+fn cross(a: Vec2, b: Vec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Solves [c1 c2]·(u, v) = r.
+#[inline]
+fn solve2(c1: Vec2, c2: Vec2, r: Vec2) -> (f64, f64) {
+    let det = cross(c1, c2);
+    (cross(r, c2) / det, cross(c1, r) / det)
+}
+
+fn wrap(a: f64) -> f64 {
+    a - (2.0 * PI) * ((a + PI) / (2.0 * PI)).floor()
+}
+
+/// What the structural solver needs to know of the linkage.
+pub(super) struct Context<'a> {
+    pub joints: &'a [Joint],
+    pub n_bodies: usize,
+    pub input_joint: usize,
+    pub scale: f64,
+    pub loop_cut_joints: &'a [usize],
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub singular_ratio: f64,
+}
+
+impl Context<'_> {
+    fn loop_of(&self, joints: &[usize]) -> usize {
+        self.loop_cut_joints
+            .iter()
+            .position(|c| joints.contains(c))
+            .unwrap_or(0)
+    }
+}
+
+impl Plan {
+    /// Reads the decomposition off the topology and the branch signs off the solved
+    /// reference `reference`. `None` when nothing decomposes (plain Newton is as good).
+    pub(super) fn new(cx: &Context<'_>, reference: &Configuration) -> Option<Plan> {
+        let joints = cx.joints;
+        let nb = cx.n_bodies;
+        let n_angles = nb - 1;
+        let ij = &joints[cx.input_joint];
+        let (sa, sb) = (&ij.sides[0], &ij.sides[1]);
+        let (base, input) = match (ij.kind, ij.prismatic) {
+            (JointKind::Revolute, _) => {
+                if sb.body == 0 && sa.body != 0 {
+                    (
+                        0,
+                        InputStep::Revolute {
+                            body: sa.body,
+                            sigma: -1.0,
+                            p_base: sb.p0,
+                            p_body: sa.p0,
+                        },
+                    )
+                } else {
+                    (
+                        sa.body,
+                        InputStep::Revolute {
+                            body: sb.body,
+                            sigma: 1.0,
+                            p_base: sa.p0,
+                            p_body: sb.p0,
+                        },
+                    )
+                }
+            }
+            (JointKind::Prismatic { direction }, Some((delta, q))) => {
+                if sb.body == 0 && sa.body != 0 {
+                    (
+                        0,
+                        InputStep::Slide {
+                            body: sa.body,
+                            angle: -delta,
+                            p_base: sb.p0,
+                            w_base: Vec2::zeros(),
+                            p_body: sa.p0,
+                            w_body: direction,
+                            q,
+                        },
+                    )
+                } else {
+                    (
+                        sa.body,
+                        InputStep::Slide {
+                            body: sb.body,
+                            angle: delta,
+                            p_base: sa.p0,
+                            w_base: direction,
+                            p_body: sb.p0,
+                            w_body: Vec2::zeros(),
+                            q,
+                        },
+                    )
+                }
+            }
+            _ => return None,
+        };
+        let input_body = match input {
+            InputStep::Revolute { body, .. } | InputStep::Slide { body, .. } => body,
+        };
+        let mut known = vec![false; nb];
+        known[base] = true;
+        known[input_body] = true;
+        let mut used = vec![false; joints.len()];
+        used[cx.input_joint] = true;
+        let mut adjacency: Vec<Vec<usize>> = vec![Vec::new(); nb];
+        for (j, jt) in joints.iter().enumerate() {
+            adjacency[jt.sides[0].body].push(j);
+            adjacency[jt.sides[1].body].push(j);
+        }
+        // The point of body `me` at joint j and the other side.
+        let ends = |j: usize, me: usize| {
+            let jt = &joints[j];
+            if jt.sides[0].body == me {
+                (&jt.sides[0], &jt.sides[1])
+            } else {
+                (&jt.sides[1], &jt.sides[0])
+            }
+        };
+        let mut steps = Vec::new();
+        let mut cluster = vec![input_body];
+        let world = |body: usize, local: Vec2| reference.body(body).point(local).position;
+        loop {
+            let mut found = None;
+            'search: for (j3, jt) in joints.iter().enumerate() {
+                if used[j3] || !matches!(jt.kind, JointKind::Revolute) {
+                    continue;
+                }
+                for (xs, ys) in [(0, 1), (1, 0)] {
+                    let (x, y) = (jt.sides[xs].body, jt.sides[ys].body);
+                    if known[x] || known[y] {
+                        continue 'search;
+                    }
+                    let (x_c, y_c) = (jt.sides[xs].p0, jt.sides[ys].p0);
+                    // X: a revolute to a known body at a point other than C.
+                    let jx = adjacency[x].iter().copied().find(|&j| {
+                        let (me, other) = ends(j, x);
+                        j != j3
+                            && !used[j]
+                            && matches!(joints[j].kind, JointKind::Revolute)
+                            && known[other.body]
+                            && (me.p0 - x_c).norm() > 0.0
+                    });
+                    let Some(jx) = jx else { continue };
+                    let (xm, xa) = ends(jx, x);
+                    let l1 = (xm.p0 - x_c).norm();
+                    let ex = (x_c - xm.p0) / l1;
+                    // Y: a revolute (RRR) at a point other than C, else a prismatic (RRP).
+                    let jy_r = adjacency[y].iter().copied().find(|&j| {
+                        let (me, other) = ends(j, y);
+                        j != j3
+                            && j != jx
+                            && !used[j]
+                            && matches!(joints[j].kind, JointKind::Revolute)
+                            && known[other.body]
+                            && (me.p0 - y_c).norm() > 0.0
+                    });
+                    let cpos = world(x, x_c);
+                    let ppos = world(xa.body, xa.p0);
+                    if let Some(jy) = jy_r {
+                        let (ym, yb) = ends(jy, y);
+                        let l2 = (ym.p0 - y_c).norm();
+                        let qpos = world(yb.body, yb.p0);
+                        let sigma = cross(qpos - ppos, cpos - ppos).signum();
+                        let loop_index = cx.loop_of(&[j3, jx, jy]);
+                        found = Some((
+                            [j3, jx, jy],
+                            [x, y],
+                            DyadStep::Rrr {
+                                x,
+                                y,
+                                a: xa.body,
+                                pa: xa.p0,
+                                b: yb.body,
+                                pb: yb.p0,
+                                x_c,
+                                ex,
+                                y_c,
+                                ey: (y_c - ym.p0) / l2,
+                                l1,
+                                l2,
+                                sigma,
+                                loop_index,
+                            },
+                        ));
+                        break 'search;
+                    }
+                    let jy_p = adjacency[y].iter().copied().find(|&j| {
+                        let (_, other) = ends(j, y);
+                        j != j3 && !used[j] && joints[j].prismatic.is_some() && known[other.body]
+                    });
+                    if let Some(jy) = jy_p {
+                        let pj = &joints[jy];
+                        let Some((delta, q)) = pj.prismatic else {
+                            continue;
+                        };
+                        let (b, k, v, w, d) = if pj.sides[1].body == y {
+                            // Y slides on b's guide line.
+                            let rd = (-delta).sin_cos();
+                            let dir = pj.sides[0].w;
+                            let wy =
+                                Vec2::new(rd.1 * dir.x - rd.0 * dir.y, rd.0 * dir.x + rd.1 * dir.y);
+                            (
+                                pj.sides[0].body,
+                                pj.sides[0].p0,
+                                y_c - pj.sides[1].p0,
+                                wy,
+                                delta,
+                            )
+                        } else {
+                            // Y is the guide; b's point slides on it.
+                            (
+                                pj.sides[1].body,
+                                pj.sides[1].p0,
+                                y_c - pj.sides[0].p0,
+                                -pj.sides[0].w,
+                                -delta,
+                            )
+                        };
+                        let uy = reference.body(y).angle;
+                        let u = crate::math::rotate(uy, w);
+                        let sigma = u.dot(&(cpos - ppos)).signum();
+                        let loop_index = cx.loop_of(&[j3, jx, jy]);
+                        found = Some((
+                            [j3, jx, jy],
+                            [x, y],
+                            DyadStep::Rrp {
+                                x,
+                                y,
+                                a: xa.body,
+                                pa: xa.p0,
+                                x_c,
+                                ex,
+                                l1,
+                                b,
+                                k,
+                                delta_sc: d.sin_cos(),
+                                delta: d,
+                                v,
+                                w,
+                                y_c,
+                                q,
+                                sigma,
+                                loop_index,
+                            },
+                        ));
+                        break 'search;
+                    }
+                }
+            }
+            let Some((js, bs, step)) = found else { break };
+            let sigma = match step {
+                DyadStep::Rrr { sigma, .. } | DyadStep::Rrp { sigma, .. } => sigma,
+            };
+            if sigma == 0.0 || sigma.is_nan() {
+                return None;
+            }
+            for j in js {
+                used[j] = true;
+            }
+            for b in bs {
+                known[b] = true;
+                cluster.push(b);
+            }
+            steps.push(step);
+        }
+        if steps.is_empty() {
+            return None;
+        }
+        let rest_joints: Vec<usize> = (0..joints.len()).filter(|&j| !used[j]).collect();
+        let free: Vec<usize> = (1..nb).filter(|&b| !known[b]).collect();
+        let reduced = if rest_joints.is_empty() && free.is_empty() && base == 0 {
+            None
+        } else {
+            let moving_base = base != 0;
+            let mut place = vec![Place::Fixed; nb];
+            let mut col = if moving_base { 3 } else { 0 };
+            for (b, p) in place.iter_mut().enumerate() {
+                if known[b] && b != 0 && moving_base {
+                    *p = Place::Cluster;
+                }
+            }
+            if moving_base {
+                place[base] = Place::Cluster;
+            }
+            for &b in &free {
+                place[b] = Place::Free(col);
+                col += 3;
+            }
+            let mut slides = Vec::new();
+            let mut rows = 0;
+            let mut touched = Vec::new();
+            for &j in &rest_joints {
+                let jt = &joints[j];
+                rows += 2;
+                if let Some((_, q)) = jt.prismatic {
+                    rows += 1;
+                    slides.push((q, col));
+                    col += 1;
+                }
+                for sd in &jt.sides {
+                    let mut add = |b: usize| {
+                        if b != 0 && known[b] && b != base && !touched.contains(&b) {
+                            touched.push(b);
+                        }
+                    };
+                    add(sd.body);
+                    for &(qi, _) in &sd.lambda.terms[..sd.lambda.len] {
+                        if qi < n_angles {
+                            add(qi + 1);
+                        }
+                    }
+                }
+            }
+            if rows != col {
+                return None;
+            }
+            Some(Reduced {
+                moving_base,
+                free,
+                slides,
+                joints: rest_joints,
+                touched,
+                place,
+                n: col,
+            })
+        };
+        Some(Plan {
+            base,
+            input,
+            steps,
+            cluster,
+            reduced,
+            n_angles,
+            scale: cx.scale,
+        })
+    }
+
+    /// True when every coordinate follows in closed form (no reduced Newton).
+    pub(super) fn is_closed_form(&self) -> bool {
+        self.reduced.is_none()
+    }
+
+    pub(super) fn scratch(&self, n_bodies: usize, n_q: usize) -> DyadScratch {
+        let n = self.reduced.as_ref().map_or(0, |r| r.n);
+        DyadScratch {
+            rel: vec![Motion::default(); n_bodies],
+            abs: vec![Motion::default(); n_bodies],
+            q: vec![0.0; n_q],
+            qh: vec![0.0; n_q],
+            qhh: vec![0.0; n_q],
+            lu: DenseLu::new(n),
+            z: vec![0.0; n],
+            z_try: vec![0.0; n],
+            resid: vec![0.0; n],
+            rhs: vec![0.0; n],
+            tmp: vec![0.0; n],
+        }
+    }
+
+    /// Solves at `theta` into `cfg`, whose q holds the predicted coordinates and whose
+    /// bodies hold the previous solution at `cfg.theta()`.
+    pub(super) fn solve(
+        &self,
+        cx: &Context<'_>,
+        theta: f64,
+        cfg: &mut Configuration,
+        s: &mut DyadScratch,
+    ) -> Result<()> {
+        self.cluster_motion(cx, theta, s)?;
+        match &self.reduced {
+            None => {
+                // The base is the ground: relative is absolute.
+                for &b in &self.cluster {
+                    s.abs[b] = s.rel[b];
+                }
+            }
+            Some(r) => self.reduced_newton(cx, r, theta, cfg, s)?,
+        }
+        let parts = cfg.parts_mut();
+        parts.bodies[0] = BodyKinematics::default();
+        for b in 1..cx.n_bodies {
+            let m = &mut s.abs[b];
+            let pred = parts.q[b - 1];
+            m.angle = pred + wrap(m.angle - pred);
+            parts.bodies[b] = m.kinematics();
+            s.q[b - 1] = m.angle;
+            s.qh[b - 1] = m.h;
+            s.qhh[b - 1] = m.hp;
+        }
+        parts.q.copy_from_slice(&s.q);
+        parts.q_h.copy_from_slice(&s.qh);
+        parts.q_h_prime.copy_from_slice(&s.qhh);
+        cfg.mark_solved(theta);
+        Ok(())
+    }
+
+    /// Poses and coefficients of the cluster relative to the base, and the cluster's
+    /// slides into `s.q`, `s.qh`, `s.qhh`.
+    fn cluster_motion(&self, cx: &Context<'_>, theta: f64, s: &mut DyadScratch) -> Result<()> {
+        s.rel[self.base] = Motion::default();
+        match self.input {
+            InputStep::Revolute {
+                body,
+                sigma,
+                p_base,
+                p_body,
+            } => {
+                let angle = sigma * theta;
+                let (sn, cs) = angle.sin_cos();
+                let mut m = Motion {
+                    angle,
+                    s: sn,
+                    c: cs,
+                    h: sigma,
+                    ..Motion::default()
+                };
+                let r = m.rot(p_body);
+                m.o = p_base - r;
+                m.oh = -perp(r) * sigma;
+                m.ohp = r;
+                s.rel[body] = m;
+            }
+            InputStep::Slide {
+                body,
+                angle,
+                p_base,
+                w_base,
+                p_body,
+                w_body,
+                q,
+            } => {
+                let (sn, cs) = angle.sin_cos();
+                let mut m = Motion {
+                    angle,
+                    s: sn,
+                    c: cs,
+                    ..Motion::default()
+                };
+                m.o = p_base + w_base * theta - m.rot(p_body + w_body * theta);
+                m.oh = w_base - m.rot(w_body);
+                s.rel[body] = m;
+                s.q[q] = theta;
+                s.qh[q] = 1.0;
+                s.qhh[q] = 0.0;
+            }
+        }
+        for step in &self.steps {
+            match *step {
+                DyadStep::Rrr {
+                    x,
+                    y,
+                    a,
+                    pa,
+                    b,
+                    pb,
+                    x_c,
+                    ex,
+                    y_c,
+                    ey,
+                    l1,
+                    l2,
+                    sigma,
+                    loop_index,
+                } => {
+                    let (p, p1, p2) = s.rel[a].point(pa);
+                    let (q, q1, q2) = s.rel[b].point(pb);
+                    let d = q - p;
+                    let len = d.norm();
+                    let gap = (len - (l1 + l2)).max((l1 - l2).abs() - len);
+                    if gap > cx.tolerance * cx.scale || !(len > 0.0) {
+                        return Err(Error::ClosureFailed {
+                            theta,
+                            loop_index,
+                            residual: gap.max(0.0),
+                            iterations: 0,
+                        });
+                    }
+                    let xa = (len * len + l1 * l1 - l2 * l2) / (2.0 * len);
+                    let ya = (l1 * l1 - xa * xa).max(0.0).sqrt();
+                    let c = p + d * (xa / len) + perp(d) * (sigma * ya / len);
+                    let (av, bv) = (c - p, c - q);
+                    let sin_t = cross(av, bv) / (l1 * l2);
+                    let condition = 1.0 / sin_t.abs();
+                    if !(condition <= cx.singular_ratio) {
+                        return Err(Error::Singular {
+                            theta,
+                            condition,
+                            limit: cx.singular_ratio,
+                            loop_index,
+                        });
+                    }
+                    let (c1, c2) = (perp(av), -perp(bv));
+                    let (wx, wy) = solve2(c1, c2, q1 - p1);
+                    let (ax, ay) = solve2(c1, c2, q2 - p2 + av * (wx * wx) - bv * (wy * wy));
+                    let cd = p1 + c1 * wx;
+                    let cdd = p2 + c1 * ax - av * (wx * wx);
+                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax);
+                    s.rel[y] = dyad_body(bv / l2, ey, y_c, c, cd, cdd, wy, ay);
+                }
+                DyadStep::Rrp {
+                    x,
+                    y,
+                    a,
+                    pa,
+                    x_c,
+                    ex,
+                    l1,
+                    b,
+                    k,
+                    delta_sc,
+                    delta,
+                    v,
+                    w,
+                    y_c,
+                    q,
+                    sigma,
+                    loop_index,
+                } => {
+                    let (p, p1, p2) = s.rel[a].point(pa);
+                    let mb = s.rel[b];
+                    let (k0, k1, k2) = mb.point(k);
+                    let my = Motion {
+                        angle: mb.angle + delta,
+                        s: mb.s * delta_sc.1 + mb.c * delta_sc.0,
+                        c: mb.c * delta_sc.1 - mb.s * delta_sc.0,
+                        h: mb.h,
+                        hp: mb.hp,
+                        ..Motion::default()
+                    };
+                    let (om, al) = (my.h, my.hp);
+                    let rv = my.rot(v);
+                    let g = k0 + rv;
+                    let g1 = k1 + perp(rv) * om;
+                    let g2 = k2 + perp(rv) * al - rv * (om * om);
+                    let u = my.rot(w);
+                    let u1 = perp(u) * om;
+                    let u2 = perp(u) * al - u * (om * om);
+                    let e = g - p;
+                    let off = cross(u, e);
+                    let disc = l1 * l1 - off * off;
+                    let gap = off.abs() - l1;
+                    if gap > cx.tolerance * cx.scale {
+                        return Err(Error::ClosureFailed {
+                            theta,
+                            loop_index,
+                            residual: gap,
+                            iterations: 0,
+                        });
+                    }
+                    let along = sigma * disc.max(0.0).sqrt();
+                    let sl = -u.dot(&e) + along;
+                    let condition = l1 / along.abs();
+                    if !(condition <= cx.singular_ratio) {
+                        return Err(Error::Singular {
+                            theta,
+                            condition,
+                            limit: cx.singular_ratio,
+                            loop_index,
+                        });
+                    }
+                    let c = g + u * sl;
+                    let av = c - p;
+                    let (c1, c2) = (perp(av), -u);
+                    let (wx, s1) = solve2(c1, c2, g1 + u1 * sl - p1);
+                    let (ax, s2) =
+                        solve2(c1, c2, g2 + u1 * (2.0 * s1) + u2 * sl - p2 + av * (wx * wx));
+                    let cd = p1 + c1 * wx;
+                    let cdd = p2 + c1 * ax - av * (wx * wx);
+                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax);
+                    let ryc = my.rot(y_c);
+                    s.rel[y] = Motion {
+                        o: c - ryc,
+                        oh: cd - perp(ryc) * om,
+                        ohp: cdd - perp(ryc) * al + ryc * (om * om),
+                        ..my
+                    };
+                    s.q[q] = sl;
+                    s.qh[q] = s1;
+                    s.qhh[q] = s2;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Newton over the remaining bodies and the base's placement, then their coefficients
+    /// and every body's absolute motion.
+    fn reduced_newton(
+        &self,
+        cx: &Context<'_>,
+        r: &Reduced,
+        theta: f64,
+        cfg: &Configuration,
+        s: &mut DyadScratch,
+    ) -> Result<()> {
+        let scale = self.scale;
+        // Predicted start: angles from cfg.q (predicted), origins by Taylor from cfg.
+        let dt = theta - cfg.theta();
+        let predict = |b: usize| {
+            let k = cfg.body(b);
+            k.origin + k.origin_h * dt + k.origin_h_prime * (0.5 * dt * dt)
+        };
+        let q_pred = cfg.coordinates();
+        if r.moving_base {
+            let o = predict(self.base);
+            s.z[0] = o.x / scale;
+            s.z[1] = o.y / scale;
+            s.z[2] = q_pred[self.base - 1];
+        }
+        for &b in &r.free {
+            if let Place::Free(col) = r.place[b] {
+                let o = predict(b);
+                s.z[col] = o.x / scale;
+                s.z[col + 1] = o.y / scale;
+                s.z[col + 2] = q_pred[b - 1];
+            }
+        }
+        for &(q, col) in &r.slides {
+            s.z[col] = q_pred[q];
+        }
+        let tol = cx.tolerance;
+        let mut z = std::mem::take(&mut s.z);
+        let mut norm = self.reduced_residual(cx, r, &z, s);
+        let mut iterations = 0;
+        let outcome = loop {
+            if !norm.is_finite() {
+                break Err(iterations);
+            }
+            let piv = self.reduced_jacobian(cx, r, s);
+            if norm <= tol {
+                if piv.ratio > cx.singular_ratio {
+                    let row = piv.weakest_row;
+                    let j = r.joints[self.row_joint(cx, r, row)];
+                    z_back(s, z);
+                    return Err(Error::Singular {
+                        theta,
+                        condition: piv.ratio,
+                        limit: cx.singular_ratio,
+                        loop_index: cx.loop_of(&[j]),
+                    });
+                }
+                break Ok(());
+            }
+            if iterations >= cx.max_iterations || !piv.ratio.is_finite() {
+                break Err(iterations);
+            }
+            iterations += 1;
+            for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
+                *x = -y;
+            }
+            s.lu.solve(&mut s.rhs, &mut s.tmp);
+            let mut t = 1.0;
+            let mut accepted = false;
+            let mut z_try = std::mem::take(&mut s.z_try);
+            for _ in 0..30 {
+                for i in 0..z.len() {
+                    z_try[i] = z[i] + t * s.rhs[i];
+                }
+                let n = self.reduced_residual(cx, r, &z_try, s);
+                if n < norm || n <= tol {
+                    norm = n;
+                    accepted = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            std::mem::swap(&mut z, &mut z_try);
+            s.z_try = z_try;
+            if !accepted {
+                break Err(iterations);
+            }
+        };
+        if let Err(iterations) = outcome {
+            let (j, residual) = self.worst_joint(cx, r, s);
+            z_back(s, z);
+            return Err(Error::ClosureFailed {
+                theta,
+                loop_index: cx.loop_of(&[j]),
+                residual,
+                iterations,
+            });
+        }
+        // s.abs holds the positions at z (the last residual evaluated z). First order.
+        self.set_rates(r, &z, None, None, s);
+        self.rate_residual(cx, r, s, 1);
+        for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
+            *x = -y;
+        }
+        s.lu.solve(&mut s.rhs, &mut s.tmp);
+        let z1 = std::mem::take(&mut s.z_try);
+        let mut z1 = z1;
+        z1.copy_from_slice(&s.rhs);
+        self.set_rates(r, &z, Some(&z1), None, s);
+        self.rate_residual(cx, r, s, 2);
+        for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
+            *x = -y;
+        }
+        s.lu.solve(&mut s.rhs, &mut s.tmp);
+        let z2 = std::mem::take(&mut s.rhs);
+        self.set_rates(r, &z, Some(&z1), Some(&z2), s);
+        // Every cluster body, absolute.
+        let base = if r.moving_base {
+            s.abs[self.base]
+        } else {
+            Motion::default()
+        };
+        for &b in &self.cluster {
+            s.abs[b] = base.compose(&s.rel[b]);
+        }
+        s.rhs = z2;
+        s.z_try = z1;
+        s.z = z;
+        Ok(())
+    }
+
+    fn row_joint(&self, cx: &Context<'_>, r: &Reduced, row: usize) -> usize {
+        let mut at = 0;
+        for (k, &j) in r.joints.iter().enumerate() {
+            at += if cx.joints[j].prismatic.is_some() {
+                3
+            } else {
+                2
+            };
+            if row < at {
+                return k;
+            }
+        }
+        r.joints.len().saturating_sub(1)
+    }
+
+    fn worst_joint(&self, cx: &Context<'_>, r: &Reduced, s: &DyadScratch) -> (usize, f64) {
+        let mut worst = (r.joints.first().copied().unwrap_or(0), 0.0f64);
+        for &j in &r.joints {
+            let jt = &cx.joints[j];
+            let d = self.side_world(&jt.sides[0], s) - self.side_world(&jt.sides[1], s);
+            let n = d.norm();
+            if n.is_nan() || n > worst.1 {
+                worst = (j, n);
+            }
+        }
+        worst
+    }
+
+    /// Absolute poses (zero rates) of the reduced bodies at z into `s.abs`, current angles
+    /// and slides into `s.q`.
+    fn set_positions(&self, r: &Reduced, z: &[f64], s: &mut DyadScratch) {
+        let scale = self.scale;
+        let block = |col: usize| {
+            let (sn, cs) = z[col + 2].sin_cos();
+            Motion {
+                angle: z[col + 2],
+                s: sn,
+                c: cs,
+                o: Vec2::new(z[col], z[col + 1]) * scale,
+                ..Motion::default()
+            }
+        };
+        let base = if r.moving_base {
+            block(0)
+        } else {
+            Motion::default()
+        };
+        s.abs[self.base] = base;
+        if self.base != 0 {
+            s.q[self.base - 1] = base.angle;
+        }
+        for &b in &r.touched {
+            s.abs[b] = base.compose(&s.rel[b]);
+            s.q[b - 1] = s.abs[b].angle;
+        }
+        for &b in &r.free {
+            if let Place::Free(col) = r.place[b] {
+                s.abs[b] = block(col);
+                s.q[b - 1] = z[col + 2];
+            }
+        }
+        for &(q, col) in &r.slides {
+            s.q[q] = z[col];
+        }
+        s.abs[0] = Motion::default();
+    }
+
+    /// Rates of the reduced unknowns (z′, z″; `None` = zero) with the cluster's relative
+    /// motion, into `s.abs`, `s.qh`, `s.qhh`.
+    fn set_rates(
+        &self,
+        r: &Reduced,
+        z: &[f64],
+        z1: Option<&[f64]>,
+        z2: Option<&[f64]>,
+        s: &mut DyadScratch,
+    ) {
+        let scale = self.scale;
+        let get = |v: Option<&[f64]>, i: usize| v.map_or(0.0, |v| v[i]);
+        let block = |col: usize, m: &mut Motion| {
+            m.h = get(z1, col + 2);
+            m.hp = get(z2, col + 2);
+            m.oh = Vec2::new(get(z1, col), get(z1, col + 1)) * scale;
+            m.ohp = Vec2::new(get(z2, col), get(z2, col + 1)) * scale;
+        };
+        self.set_positions(r, z, s);
+        if r.moving_base {
+            let mut m = s.abs[self.base];
+            block(0, &mut m);
+            s.abs[self.base] = m;
+            s.qh[self.base - 1] = m.h;
+            s.qhh[self.base - 1] = m.hp;
+        }
+        let base = s.abs[self.base];
+        for &b in &r.touched {
+            let m = base.compose(&s.rel[b]);
+            s.abs[b] = m;
+            s.qh[b - 1] = m.h;
+            s.qhh[b - 1] = m.hp;
+        }
+        for &b in &r.free {
+            if let Place::Free(col) = r.place[b] {
+                let mut m = s.abs[b];
+                block(col, &mut m);
+                s.abs[b] = m;
+                s.qh[b - 1] = m.h;
+                s.qhh[b - 1] = m.hp;
+            }
+        }
+        for &(q, col) in &r.slides {
+            s.qh[q] = get(z1, col);
+            s.qhh[q] = get(z2, col);
+        }
+    }
+
+    fn side_world(&self, sd: &super::planar::Side, s: &DyadScratch) -> Vec2 {
+        let m = &s.abs[sd.body];
+        m.o + m.rot(sd.local(&s.q))
+    }
+
+    /// Scaled residual at z into `s.resid`; returns its ∞-norm.
+    fn reduced_residual(
+        &self,
+        cx: &Context<'_>,
+        r: &Reduced,
+        z: &[f64],
+        s: &mut DyadScratch,
+    ) -> f64 {
+        self.set_positions(r, z, s);
+        let inv = 1.0 / self.scale;
+        let mut row = 0;
+        let mut norm = 0.0f64;
+        for &j in &r.joints {
+            let jt = &cx.joints[j];
+            let d = (self.side_world(&jt.sides[0], s) - self.side_world(&jt.sides[1], s)) * inv;
+            s.resid[row] = d.x;
+            s.resid[row + 1] = d.y;
+            row += 2;
+            if let Some((delta, _)) = jt.prismatic {
+                s.resid[row] =
+                    s.abs[jt.sides[1].body].angle - s.abs[jt.sides[0].body].angle - delta;
+                row += 1;
+            }
+        }
+        for x in &s.resid[..row] {
+            if x.is_nan() {
+                return f64::NAN;
+            }
+            norm = norm.max(x.abs());
+        }
+        norm
+    }
+
+    /// Fills and factorises the reduced Jacobian at the positions in `s.abs`.
+    fn reduced_jacobian(
+        &self,
+        cx: &Context<'_>,
+        r: &Reduced,
+        s: &mut DyadScratch,
+    ) -> crate::math::Pivots {
+        let inv = 1.0 / self.scale;
+        s.lu.clear();
+        let angle_col = |b: usize| match r.place[b] {
+            Place::Fixed => None,
+            Place::Cluster => Some(2),
+            Place::Free(c) => Some(c + 2),
+        };
+        let mut row = 0;
+        for &j in &r.joints {
+            let jt = &cx.joints[j];
+            for (sd, sign) in [(&jt.sides[0], 1.0), (&jt.sides[1], -1.0)] {
+                let m = s.abs[sd.body];
+                let block = match r.place[sd.body] {
+                    Place::Fixed => None,
+                    Place::Cluster => Some((0, s.abs[self.base].o)),
+                    Place::Free(c) => Some((c, m.o)),
+                };
+                if let Some((c, o)) = block {
+                    let w = self.side_world(sd, s);
+                    let t = perp(w - o) * (sign * inv);
+                    s.lu.add(row, c, sign);
+                    s.lu.add(row + 1, c + 1, sign);
+                    s.lu.add(row, c + 2, t.x);
+                    s.lu.add(row + 1, c + 2, t.y);
+                }
+                if sd.has_lambda() {
+                    let u = m.rot(sd.w) * (sign * inv);
+                    for &(qi, coef) in &sd.lambda.terms[..sd.lambda.len] {
+                        let col = if qi < self.n_angles {
+                            angle_col(qi + 1)
+                        } else {
+                            r.slides.iter().find(|(q, _)| *q == qi).map(|&(_, c)| c)
+                        };
+                        if let Some(c) = col {
+                            s.lu.add(row, c, u.x * coef);
+                            s.lu.add(row + 1, c, u.y * coef);
+                        }
+                    }
+                }
+            }
+            row += 2;
+            if jt.prismatic.is_some() {
+                if let Some(c) = angle_col(jt.sides[1].body) {
+                    s.lu.add(row, c, 1.0);
+                }
+                if let Some(c) = angle_col(jt.sides[0].body) {
+                    s.lu.add(row, c, -1.0);
+                }
+                row += 1;
+            }
+        }
+        s.lu.factor()
+    }
+
+    /// The θ-derivative (`order` 1) or second derivative (2) of the scaled residual with
+    /// the rates now in `s`, into `s.resid`.
+    fn rate_residual(&self, cx: &Context<'_>, r: &Reduced, s: &mut DyadScratch, order: usize) {
+        let inv = 1.0 / self.scale;
+        let mut row = 0;
+        for &j in &r.joints {
+            let jt = &cx.joints[j];
+            let mut d = Vec2::zeros();
+            for (sd, sign) in [(&jt.sides[0], 1.0), (&jt.sides[1], -1.0)] {
+                let m = &s.abs[sd.body];
+                let (_, p1, p2) = side_point(&m.kinematics(), sd, (m.s, m.c), &s.q, &s.qh, &s.qhh);
+                d += if order == 1 { p1 } else { p2 } * sign;
+            }
+            s.resid[row] = d.x * inv;
+            s.resid[row + 1] = d.y * inv;
+            row += 2;
+            if jt.prismatic.is_some() {
+                let (a, b) = (&s.abs[jt.sides[0].body], &s.abs[jt.sides[1].body]);
+                s.resid[row] = if order == 1 { b.h - a.h } else { b.hp - a.hp };
+                row += 1;
+            }
+        }
+    }
+}
+
+fn z_back(s: &mut DyadScratch, z: Vec<f64>) {
+    s.z = z;
+}
+
+/// A dyad body from the world unit vector `u` along its local unit `e`, its point `local_c`
+/// at C, and C's motion; ω and α are its angular rate and acceleration per θ.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn dyad_body(
+    u: Vec2,
+    e: Vec2,
+    local_c: Vec2,
+    c: Vec2,
+    cd: Vec2,
+    cdd: Vec2,
+    w: f64,
+    a: f64,
+) -> Motion {
+    let (cs, sn) = (u.dot(&e), cross(e, u));
+    let mut m = Motion {
+        angle: sn.atan2(cs),
+        s: sn,
+        c: cs,
+        h: w,
+        hp: a,
+        ..Motion::default()
+    };
+    let r = m.rot(local_c);
+    m.o = c - r;
+    m.oh = cd - perp(r) * w;
+    m.ohp = cdd - perp(r) * a + r * (w * w);
+    m
+}

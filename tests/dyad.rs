@@ -1,0 +1,164 @@
+//! The structural (dyad) path equals the Newton path on the same mechanisms: positions,
+//! h and h′ of every coordinate and body to 1e-12.
+
+use linkdyn::{
+    reference, Assembly, BodyId, Configuration, Linkage, PlanarBuilder, PlanarLinkage, SolveMethod,
+    SolverOptions, Vec2,
+};
+use proptest::prelude::*;
+use std::f64::consts::{PI, TAU};
+
+fn newton(pl: &PlanarLinkage) -> PlanarLinkage {
+    pl.clone().with_options(SolverOptions {
+        method: SolveMethod::Newton,
+        ..*pl.options()
+    })
+}
+
+/// |a − b| ≤ 1e-12·(1 + |b|): absolute for angles and lengths of order one, relative for
+/// large coefficients near a poor transmission angle.
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+}
+
+fn assert_same(d: &Configuration, n: &Configuration, what: &str) {
+    assert_eq!(d.theta(), n.theta());
+    let pairs = [
+        (d.coordinates(), n.coordinates(), "q"),
+        (d.coordinates_h(), n.coordinates_h(), "q′"),
+        (d.coordinates_h_prime(), n.coordinates_h_prime(), "q″"),
+    ];
+    for (a, b, name) in pairs {
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!(
+                close(*x, *y),
+                "{what}: {name}[{i}] {x} vs {y} at θ = {}",
+                d.theta()
+            );
+        }
+    }
+    for (i, (x, y)) in d.bodies().iter().zip(n.bodies()).enumerate() {
+        for (a, b) in [
+            (x.origin, y.origin),
+            (x.origin_h, y.origin_h),
+            (x.origin_h_prime, y.origin_h_prime),
+        ] {
+            assert!(
+                close(a.x, b.x) && close(a.y, b.y),
+                "{what}: body {i} origin {a:?} vs {b:?} at θ = {}",
+                d.theta()
+            );
+        }
+    }
+}
+
+/// Marches both paths over `thetas` from their reference and compares at every θ.
+fn march(pl: &PlanarLinkage, thetas: impl Iterator<Item = f64>, what: &str) {
+    assert!(pl.is_structural(), "{what}: no dyad found");
+    let nw = newton(pl);
+    let (mut d, mut n) = (pl.configuration(), nw.configuration());
+    for th in thetas {
+        pl.solve(th, &mut d).unwrap();
+        nw.solve(th, &mut n).unwrap();
+        assert_same(&d, &n, what);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Grashof crank–rockers, both assemblies, a turn in 1° steps.
+    #[test]
+    fn four_bar_dyad_path_equals_newton(
+        r1 in 0.05f64..0.5, r3 in 0.05f64..0.5, r4 in 0.05f64..0.5,
+        crank_frac in 0.05f64..1.0, open in any::<bool>(), theta0 in -PI..PI,
+    ) {
+        let longest = r1.max(r3).max(r4);
+        let r2_max = (r1 + r3 + r4 - 2.0 * longest - 0.05 * longest).min(r1.min(r3).min(r4));
+        prop_assume!(r2_max > 0.005);
+        let asm = if open { Assembly::Open } else { Assembly::Crossed };
+        let (pl, _) = reference::four_bar(r1, crank_frac * r2_max, r3, r4, asm, theta0).unwrap();
+        march(&pl, (0..=360).map(|k| theta0 + k as f64 * TAU / 360.0), "four-bar");
+    }
+
+    /// Offset slider-cranks (an RRP dyad), both assemblies.
+    #[test]
+    fn slider_crank_dyad_path_equals_newton(
+        crank in 0.01f64..0.2, rod_extra in 0.2f64..3.0, offset_frac in -0.8f64..0.8,
+        open in any::<bool>(), theta0 in -PI..PI,
+    ) {
+        let rod = crank * (1.0 + rod_extra) / (1.0 - offset_frac.abs());
+        let offset = offset_frac * (rod - crank);
+        let asm = if open { Assembly::Open } else { Assembly::Crossed };
+        let (pl, _) = reference::slider_crank(crank, rod, offset, asm, theta0).unwrap();
+        march(&pl, (0..=360).map(|k| theta0 - k as f64 * TAU / 360.0), "slider-crank");
+    }
+
+    /// Watt and Stephenson six-bars and the eight-bar leg, from a random start, with steps
+    /// of random size (up to a whole turn: both paths march).
+    #[test]
+    fn multi_loop_dyad_paths_equal_newton(
+        theta0 in -PI..PI, steps in prop::collection::vec(-7.0f64..7.0, 1..20),
+    ) {
+        let thetas = || steps.iter().scan(theta0, |t, d| { *t += d; Some(*t) });
+        march(&reference::watt_six_bar(theta0).unwrap().linkage, thetas(), "Watt six-bar");
+        march(&reference::stephenson_six_bar(theta0).unwrap().linkage, thetas(), "Stephenson six-bar");
+        march(&reference::jansen_leg(&Default::default(), theta0).unwrap().linkage, thetas(), "leg");
+    }
+}
+
+/// The slider as input (the guide on the ground): the crank follows by an RRR dyad.
+/// Lengths of order 1 m: with a slider input h′ scales as 1/length², and the 1e-12 bound
+/// is meant for dimensionless numbers. The slide stops 0.1 m short of the toggle at
+/// r2 + r3 (within 0.06 m both paths still agree only to ~1e-12 relative in h′).
+#[test]
+fn slider_driven_slider_crank_dyad_path_equals_newton() {
+    let (r2, r3) = (0.3, 1.0);
+    let mut b = PlanarBuilder::new();
+    let crank = b.body("crank", 1.0);
+    let rod = b.body("rod", -0.3);
+    let slider = b.body("slider", 0.0);
+    let g = BodyId::GROUND;
+    b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+    b.revolute(crank, Vec2::new(r2, 0.0), rod, Vec2::zeros());
+    b.revolute(rod, Vec2::new(r3, 0.0), slider, Vec2::zeros());
+    let s = b.prismatic(
+        g,
+        Vec2::zeros(),
+        Vec2::new(1.0, 0.0),
+        slider,
+        Vec2::zeros(),
+        0.8,
+    );
+    b.input(s, 0.8);
+    let pl = b.build().unwrap();
+    march(
+        &pl,
+        (0..=100).map(|k| 0.8 + 0.4 * k as f64 / 100.0),
+        "slider input",
+    );
+}
+
+#[cfg(feature = "quadruped")]
+mod machine {
+    use super::*;
+    use linkdyn::quadruped::{CrankArrangement, Leg, LegDimensions, Machine, MassAssumptions};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(12))]
+
+        /// The whole machine: the legs decompose from frame + crank; the frame's placement
+        /// (foot pin and rolling wheel) is the reduced Newton.
+        #[test]
+        fn walking_machine_dyad_path_equals_newton(
+            leg in 0usize..4, theta0 in -PI..PI,
+            steps in prop::collection::vec(-0.3f64..0.3, 1..12),
+            arrangement in prop::sample::select(vec![CrankArrangement::A, CrankArrangement::B]),
+        ) {
+            let m = Machine::new(LegDimensions::design_n(), arrangement, MassAssumptions::default()).unwrap();
+            let sl = m.linkage(Leg::ALL[leg], theta0, 0.02, 0.1).unwrap();
+            let thetas = steps.iter().scan(theta0, |t, d| { *t += d; Some(*t) });
+            march(&sl.linkage, thetas, "walking machine");
+        }
+    }
+}
