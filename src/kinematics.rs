@@ -50,7 +50,13 @@ impl BodyKinematics {
     /// ```
     #[inline]
     pub fn point(&self, local: Vec2) -> PointKinematics {
-        let arm = rotate(self.angle, local);
+        self.point_rotated(self.angle.sin_cos(), local)
+    }
+
+    /// As [`Self::point`] with (sin φ, cos φ) given.
+    #[inline]
+    pub(crate) fn point_rotated(&self, (s, c): (f64, f64), local: Vec2) -> PointKinematics {
+        let arm = Vec2::new(c * local.x - s * local.y, s * local.x + c * local.y);
         let arm_perp = perp(arm);
         PointKinematics {
             position: self.origin + arm,
@@ -79,6 +85,10 @@ pub struct Configuration {
     q: Vec<f64>,
     q_h: Vec<f64>,
     q_h_prime: Vec<f64>,
+    /// (sin φ, cos φ) of every body, valid when `rotations_valid` (set by the solver that
+    /// knows them; any write through `parts_mut` clears it).
+    rotations: Vec<(f64, f64)>,
+    rotations_valid: bool,
 }
 
 impl Clone for Configuration {
@@ -90,6 +100,8 @@ impl Clone for Configuration {
             q: self.q.clone(),
             q_h: self.q_h.clone(),
             q_h_prime: self.q_h_prime.clone(),
+            rotations: self.rotations.clone(),
+            rotations_valid: self.rotations_valid,
         }
     }
 
@@ -102,6 +114,8 @@ impl Clone for Configuration {
         self.q.clone_from(&source.q);
         self.q_h.clone_from(&source.q_h);
         self.q_h_prime.clone_from(&source.q_h_prime);
+        self.rotations.clone_from(&source.rotations);
+        self.rotations_valid = source.rotations_valid;
     }
 }
 
@@ -115,6 +129,8 @@ impl Configuration {
             q: vec![0.0; coordinates],
             q_h: vec![0.0; coordinates],
             q_h_prime: vec![0.0; coordinates],
+            rotations: vec![(0.0, 1.0); bodies],
+            rotations_valid: false,
         }
     }
 
@@ -158,8 +174,21 @@ impl Configuration {
     ///
     /// # Panics
     /// If `index` is out of range (see [`Self::try_body`]).
+    #[inline]
     pub fn point(&self, index: usize, local: Vec2) -> PointKinematics {
-        self.bodies[index].point(local)
+        let b = &self.bodies[index];
+        if self.rotations_valid {
+            b.point_rotated(self.rotations[index], local)
+        } else {
+            b.point(local)
+        }
+    }
+
+    /// The bodies' rotations (sin φ, cos φ) for a solver to fill; marks them valid, so
+    /// [`Self::point`] skips the trigonometry. Call after the last `parts_mut`.
+    pub(crate) fn rotations_mut(&mut self) -> &mut [(f64, f64)] {
+        self.rotations_valid = true;
+        &mut self.rotations
     }
 
     /// The dependent coordinates q (rad for angles, m for slider displacements).
@@ -180,12 +209,24 @@ impl Configuration {
     /// Mutable access for implementors of [`Linkage`](crate::Linkage): bodies, q, q′, q″.
     /// Call [`Self::mark_solved`] when all are filled.
     pub fn parts_mut(&mut self) -> ConfigurationParts<'_> {
+        self.rotations_valid = false;
         ConfigurationParts {
             bodies: &mut self.bodies,
             q: &mut self.q,
             q_h: &mut self.q_h,
             q_h_prime: &mut self.q_h_prime,
         }
+    }
+
+    /// The coordinates q alone, for a solver's predictor: the bodies and their cached
+    /// rotations stay as they are (still the previous solution, consistently).
+    pub(crate) fn coordinates_mut(&mut self) -> &mut [f64] {
+        &mut self.q
+    }
+
+    /// The cached (sin φ, cos φ) of body `index`, if valid.
+    pub(crate) fn rotation(&self, index: usize) -> Option<(f64, f64)> {
+        self.rotations_valid.then(|| self.rotations[index])
     }
 
     /// Records that the configuration now holds the solution at `theta`.

@@ -227,9 +227,9 @@ impl Load for Gravity {
     fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
         ctx.masses
             .iter()
-            .zip(ctx.config.bodies())
+            .enumerate()
             .skip(1)
-            .map(|(m, b)| m.mass * self.g.dot(&b.point(m.cg).h))
+            .map(|(k, m)| m.mass * self.g.dot(&ctx.config.point(k, m.cg).h))
             .sum()
     }
     fn potential(&self, config: &Configuration, masses: &[MassProperties]) -> Option<f64> {

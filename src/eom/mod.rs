@@ -178,9 +178,9 @@ impl<L: Linkage> GeneralisedEom<L> {
     pub fn inertia_terms(&self, config: &Configuration) -> (f64, f64) {
         let mut i = 0.0;
         let mut c = 0.0;
-        for (m, b) in self.masses.iter().zip(config.bodies()).skip(1) {
+        for (k, (m, b)) in self.masses.iter().zip(config.bodies()).enumerate().skip(1) {
             if m.mass != 0.0 {
-                let p = b.point(m.cg);
+                let p = config.point(k, m.cg);
                 i += m.mass * p.h.norm_squared();
                 c += m.mass * p.h.dot(&p.h_prime);
             }

@@ -148,6 +148,8 @@ enum DyadStep {
         /// Sign of (Q − P) × (C − P) in the first assembly.
         sigma: f64,
         loop_index: usize,
+        /// Whether the reduced Newton needs the bodies' angles on the way.
+        angles: bool,
     },
     /// X pinned at P (point `pa` of known body `a`), |PC| = l1; Y keeps the angle
     /// φ_B + δ of known body `b` and C = K + R_Y·v + s·R_Y·w with K the point `k` of b and
@@ -163,7 +165,6 @@ enum DyadStep {
         b: usize,
         k: Vec2,
         delta_sc: (f64, f64),
-        delta: f64,
         v: Vec2,
         w: Vec2,
         y_c: Vec2,
@@ -171,6 +172,8 @@ enum DyadStep {
         /// Sign of u · (C − P) in the first assembly.
         sigma: f64,
         loop_index: usize,
+        /// Whether the reduced Newton needs the bodies' angles on the way.
+        angles: bool,
     },
 }
 
@@ -241,7 +244,23 @@ fn solve2(c1: Vec2, c2: Vec2, r: Vec2) -> (f64, f64) {
 }
 
 fn wrap(a: f64) -> f64 {
-    a - (2.0 * PI) * ((a + PI) / (2.0 * PI)).floor()
+    if a.abs() <= PI {
+        a
+    } else {
+        a - (2.0 * PI) * ((a + PI) / (2.0 * PI)).floor()
+    }
+}
+
+/// atan2(y, x), by its series when the angle is below 0.01 rad (error < 1e-22).
+#[inline]
+fn small_atan2(y: f64, x: f64) -> f64 {
+    if x > 0.0 && y.abs() < 0.01 * x {
+        let t = y / x;
+        let t2 = t * t;
+        t * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 / 9.0))))
+    } else {
+        y.atan2(x)
+    }
 }
 
 /// What the structural solver needs to know of the linkage.
@@ -415,6 +434,7 @@ impl Plan {
                                 l2,
                                 sigma,
                                 loop_index,
+                                angles: false,
                             },
                         ));
                         break 'search;
@@ -469,13 +489,13 @@ impl Plan {
                                 b,
                                 k,
                                 delta_sc: d.sin_cos(),
-                                delta: d,
                                 v,
                                 w,
                                 y_c,
                                 q,
                                 sigma,
                                 loop_index,
+                                angles: false,
                             },
                         ));
                         break 'search;
@@ -559,6 +579,17 @@ impl Plan {
                 n: col,
             })
         };
+        // The reduced Newton reads the angles of the cluster bodies it touches (angle rows
+        // of prismatic pairs, rolling contacts): their dyads keep them.
+        if let Some(r) = &reduced {
+            for st in &mut steps {
+                match st {
+                    DyadStep::Rrr { x, y, angles, .. } | DyadStep::Rrp { x, y, angles, .. } => {
+                        *angles = r.touched.contains(x) || r.touched.contains(y);
+                    }
+                }
+            }
+        }
         Some(Plan {
             base,
             input,
@@ -611,12 +642,27 @@ impl Plan {
             }
             Some(r) => self.reduced_newton(cx, r, theta, cfg, s)?,
         }
+        // Angles not needed on the way: from the rotation, as an increment on the previous
+        // solution when there is one (no atan2 of a full angle), then onto the branch of
+        // the predicted q.
+        for b in 1..cx.n_bodies {
+            let m = &mut s.abs[b];
+            let pred = cfg.coordinates()[b - 1];
+            if m.angle.is_nan() {
+                m.angle = match cfg.rotation(b) {
+                    Some((s0, c0)) if cfg.is_solved() => {
+                        let prev = cfg.body(b).angle;
+                        prev + small_atan2(m.s * c0 - m.c * s0, m.c * c0 + m.s * s0)
+                    }
+                    _ => m.s.atan2(m.c),
+                };
+            }
+            m.angle = pred + wrap(m.angle - pred);
+        }
         let parts = cfg.parts_mut();
         parts.bodies[0] = BodyKinematics::default();
         for b in 1..cx.n_bodies {
-            let m = &mut s.abs[b];
-            let pred = parts.q[b - 1];
-            m.angle = pred + wrap(m.angle - pred);
+            let m = &s.abs[b];
             parts.bodies[b] = m.kinematics();
             s.q[b - 1] = m.angle;
             s.qh[b - 1] = m.h;
@@ -625,6 +671,9 @@ impl Plan {
         parts.q.copy_from_slice(&s.q);
         parts.q_h.copy_from_slice(&s.qh);
         parts.q_h_prime.copy_from_slice(&s.qhh);
+        for (r, m) in cfg.rotations_mut().iter_mut().zip(&s.abs) {
+            *r = (m.s, m.c);
+        }
         cfg.mark_solved(theta);
         Ok(())
     }
@@ -696,6 +745,7 @@ impl Plan {
                     l2,
                     sigma,
                     loop_index,
+                    angles,
                 } => {
                     let (p, p1, p2) = s.rel[a].point(pa);
                     let (q, q1, q2) = s.rel[b].point(pb);
@@ -729,8 +779,8 @@ impl Plan {
                     let (ax, ay) = solve2(c1, c2, q2 - p2 + av * (wx * wx) - bv * (wy * wy));
                     let cd = p1 + c1 * wx;
                     let cdd = p2 + c1 * ax - av * (wx * wx);
-                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax);
-                    s.rel[y] = dyad_body(bv / l2, ey, y_c, c, cd, cdd, wy, ay);
+                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax, angles);
+                    s.rel[y] = dyad_body(bv / l2, ey, y_c, c, cd, cdd, wy, ay, angles);
                 }
                 DyadStep::Rrp {
                     x,
@@ -743,21 +793,25 @@ impl Plan {
                     b,
                     k,
                     delta_sc,
-                    delta,
                     v,
                     w,
                     y_c,
                     q,
                     sigma,
                     loop_index,
+                    angles,
                 } => {
                     let (p, p1, p2) = s.rel[a].point(pa);
                     let mb = s.rel[b];
                     let (k0, k1, k2) = mb.point(k);
+                    let (sy, cy) = (
+                        mb.s * delta_sc.1 + mb.c * delta_sc.0,
+                        mb.c * delta_sc.1 - mb.s * delta_sc.0,
+                    );
                     let my = Motion {
-                        angle: mb.angle + delta,
-                        s: mb.s * delta_sc.1 + mb.c * delta_sc.0,
-                        c: mb.c * delta_sc.1 - mb.s * delta_sc.0,
+                        angle: if angles { sy.atan2(cy) } else { f64::NAN },
+                        s: sy,
+                        c: cy,
                         h: mb.h,
                         hp: mb.hp,
                         ..Motion::default()
@@ -801,7 +855,7 @@ impl Plan {
                         solve2(c1, c2, g2 + u1 * (2.0 * s1) + u2 * sl - p2 + av * (wx * wx));
                     let cd = p1 + c1 * wx;
                     let cdd = p2 + c1 * ax - av * (wx * wx);
-                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax);
+                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax, angles);
                     let ryc = my.rot(y_c);
                     s.rel[y] = Motion {
                         o: c - ryc,
@@ -1204,10 +1258,12 @@ fn dyad_body(
     cdd: Vec2,
     w: f64,
     a: f64,
+    with_angle: bool,
 ) -> Motion {
     let (cs, sn) = (u.dot(&e), cross(e, u));
     let mut m = Motion {
-        angle: sn.atan2(cs),
+        // NaN: not needed on the way, found from the rotation at the end.
+        angle: if with_angle { sn.atan2(cs) } else { f64::NAN },
         s: sn,
         c: cs,
         h: w,

@@ -1131,6 +1131,7 @@ impl PlanarLinkage {
             child.origin_h = pd - cd;
             child.origin_h_prime = pdd - cdd;
         }
+        cfg.rotations_mut().copy_from_slice(&s.sc);
         cfg.mark_solved(theta);
     }
 
@@ -1171,11 +1172,9 @@ impl PlanarLinkage {
         let t0 = cfg.theta();
         let dt = theta - t0;
         prev.clone_from(cfg);
-        {
-            let parts = cfg.parts_mut();
-            for i in 0..self.n_q {
-                parts.q[i] += parts.q_h[i] * dt + 0.5 * parts.q_h_prime[i] * dt * dt;
-            }
+        for i in 0..self.n_q {
+            let (d1, d2) = (prev.coordinates_h()[i], prev.coordinates_h_prime()[i]);
+            cfg.coordinates_mut()[i] += d1 * dt + 0.5 * d2 * dt * dt;
         }
         let outcome = self.solve_point(theta, cfg, s);
         let jump = match outcome {
