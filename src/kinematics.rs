@@ -89,6 +89,8 @@ pub struct Configuration {
     /// knows them; any write through `parts_mut` clears it).
     rotations: Vec<(f64, f64)>,
     rotations_valid: bool,
+    /// Sign of det Φ_q at this solution when a Newton solve found it, else 0.
+    branch_sign: f64,
 }
 
 impl Clone for Configuration {
@@ -102,6 +104,7 @@ impl Clone for Configuration {
             q_h_prime: self.q_h_prime.clone(),
             rotations: self.rotations.clone(),
             rotations_valid: self.rotations_valid,
+            branch_sign: self.branch_sign,
         }
     }
 
@@ -116,6 +119,7 @@ impl Clone for Configuration {
         self.q_h_prime.clone_from(&source.q_h_prime);
         self.rotations.clone_from(&source.rotations);
         self.rotations_valid = source.rotations_valid;
+        self.branch_sign = source.branch_sign;
     }
 }
 
@@ -131,6 +135,7 @@ impl Configuration {
             q_h_prime: vec![0.0; coordinates],
             rotations: vec![(0.0, 1.0); bodies],
             rotations_valid: false,
+            branch_sign: 0.0,
         }
     }
 
@@ -222,6 +227,16 @@ impl Configuration {
     /// rotations stay as they are (still the previous solution, consistently).
     pub(crate) fn coordinates_mut(&mut self) -> &mut [f64] {
         &mut self.q
+    }
+
+    /// Sign of det Φ_q at this solution (0 when unknown): it cannot change along a
+    /// branch without passing a singular position.
+    pub(crate) fn branch_sign(&self) -> f64 {
+        self.branch_sign
+    }
+
+    pub(crate) fn set_branch_sign(&mut self, sign: f64) {
+        self.branch_sign = sign;
     }
 
     /// The cached (sin φ, cos φ) of body `index`, if valid.

@@ -40,6 +40,8 @@ pub(crate) struct Pivots {
     pub(crate) ratio: f64,
     /// Original row index of the smallest pivot.
     pub(crate) weakest_row: usize,
+    /// Sign of the determinant (±1; 0 when a pivot is exactly zero).
+    pub(crate) det_sign: f64,
 }
 
 impl DenseLu {
@@ -73,6 +75,7 @@ impl DenseLu {
             *p = i;
         }
         let (mut max_piv, mut min_piv, mut weakest) = (0.0f64, f64::INFINITY, 0usize);
+        let mut det_sign = 1.0;
         for k in 0..n {
             let mut p = k;
             let mut best = self.a[k * n + k].abs();
@@ -88,13 +91,16 @@ impl DenseLu {
                     self.a.swap(k * n + c, p * n + c);
                 }
                 self.perm.swap(k, p);
+                det_sign = -det_sign;
             }
+            det_sign *= self.a[k * n + k].signum();
             max_piv = max_piv.max(best);
             if best < min_piv {
                 min_piv = best;
                 weakest = self.perm[k];
             }
             if best == 0.0 {
+                det_sign = 0.0;
                 continue;
             }
             let inv = 1.0 / self.a[k * n + k];
@@ -116,6 +122,7 @@ impl DenseLu {
         Pivots {
             ratio,
             weakest_row: weakest,
+            det_sign,
         }
     }
 

@@ -16,6 +16,7 @@ use crate::linkage::{Linkage, Topology};
 use crate::math::{perp, rotate_sc, DenseLu, Vec2};
 use crate::Result;
 use std::cell::RefCell;
+use std::f64::consts::PI;
 
 /// Index of a body in a [`PlanarLinkage`]; [`BodyId::GROUND`] is the fixed frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -1009,7 +1010,7 @@ impl PlanarLinkage {
                         loop_index: self.row_loop(piv.weakest_row),
                     });
                 }
-                break Ok(());
+                break Ok(piv.det_sign);
             }
             if iterations >= self.options.max_iterations || !piv.ratio.is_finite() {
                 break Err(self.closure_failed(theta, s, iterations));
@@ -1043,11 +1044,12 @@ impl PlanarLinkage {
                 break Err(self.closure_failed(theta, s, iterations));
             }
         };
-        if result.is_ok() {
+        if let Ok(sign) = result {
             self.coefficients(theta, &q, cfg, s);
+            cfg.set_branch_sign(sign);
         }
         s.q = q;
-        result
+        result.map(|_| ())
     }
 
     fn closure_failed(&self, theta: f64, s: &Scratch, iterations: usize) -> Error {
@@ -1236,12 +1238,36 @@ impl PlanarLinkage {
     ) -> Option<Error> {
         let (q0, q1) = (prev.coordinates(), cfg.coordinates());
         let (d1, d2) = (prev.coordinates_h(), prev.coordinates_h_prime());
+        let (s0, s1) = (prev.branch_sign(), cfg.branch_sign());
+        if s0 != 0.0 && s1 != 0.0 && s0 != s1 {
+            // det Φ_q changed sign: the solution crossed a singular position, onto the
+            // mirror assembly, even if its Taylor prediction looked plausible (near a
+            // toggle the wrong branch can run almost parallel to the right one).
+            let (mut worst, mut coordinate) = (-1.0, 0);
+            for i in 0..self.n_q {
+                let predicted = d1[i] * dt + 0.5 * d2[i] * dt * dt;
+                let off = (q1[i] - q0[i] - predicted).abs();
+                if off > worst {
+                    (worst, coordinate) = (off, i);
+                }
+            }
+            let predicted = d1[coordinate] * dt + 0.5 * d2[coordinate] * dt * dt;
+            return Some(Error::BranchJump {
+                theta,
+                coordinate,
+                jump: q1[coordinate] - q0[coordinate],
+                predicted,
+            });
+        }
         for i in 0..self.n_q {
             let predicted = d1[i] * dt + 0.5 * d2[i] * dt * dt;
             let jump = q1[i] - q0[i];
             let allowed =
                 self.options.branch_tolerance * (d1[i] * dt).abs().max(predicted.abs()) + 1e-9;
-            if (jump - predicted).abs() > allowed {
+            // An angle that lands more than half a turn off its prediction was wound onto
+            // another turn, however large the coefficients near a toggle allow it to be.
+            let wound = i < self.names.len() - 1 && (jump - predicted).abs() > PI;
+            if wound || (jump - predicted).abs() > allowed {
                 return Some(Error::BranchJump {
                     theta,
                     coordinate: i,
