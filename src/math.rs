@@ -76,24 +76,24 @@ impl DenseLu {
         }
         let (mut max_piv, mut min_piv, mut weakest) = (0.0f64, f64::INFINITY, 0usize);
         let mut det_sign = 1.0;
+        let a = &mut self.a[..n * n];
         for k in 0..n {
             let mut p = k;
-            let mut best = self.a[k * n + k].abs();
+            let mut best = a[k * n + k].abs();
             for r in k + 1..n {
-                let v = self.a[r * n + k].abs();
+                let v = a[r * n + k].abs();
                 if v > best {
                     best = v;
                     p = r;
                 }
             }
             if p != k {
-                for c in 0..n {
-                    self.a.swap(k * n + c, p * n + c);
-                }
+                let (top, bottom) = a.split_at_mut(p * n);
+                top[k * n..k * n + n].swap_with_slice(&mut bottom[..n]);
                 self.perm.swap(k, p);
                 det_sign = -det_sign;
             }
-            det_sign *= self.a[k * n + k].signum();
+            det_sign *= a[k * n + k].signum();
             max_piv = max_piv.max(best);
             if best < min_piv {
                 min_piv = best;
@@ -103,13 +103,15 @@ impl DenseLu {
                 det_sign = 0.0;
                 continue;
             }
-            let inv = 1.0 / self.a[k * n + k];
-            for r in k + 1..n {
-                let f = self.a[r * n + k] * inv;
+            let inv = 1.0 / a[k * n + k];
+            let (upper, lower) = a.split_at_mut((k + 1) * n);
+            let pivot_row = &upper[k * n + k + 1..k * n + n];
+            for row in lower.chunks_exact_mut(n) {
+                let f = row[k] * inv;
                 if f != 0.0 {
-                    self.a[r * n + k] = f;
-                    for c in k + 1..n {
-                        self.a[r * n + c] -= f * self.a[k * n + c];
+                    row[k] = f;
+                    for (x, &u) in row[k + 1..].iter_mut().zip(pivot_row) {
+                        *x -= f * u;
                     }
                 }
             }
@@ -131,24 +133,27 @@ impl DenseLu {
     #[allow(clippy::needless_range_loop)] // triangular index loops read clearer as ranges
     pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
         let n = self.n;
-        for i in 0..n {
-            tmp[i] = b[self.perm[i]];
+        let (a, tmp) = (&self.a[..n * n], &mut tmp[..n]);
+        for (t, &p) in tmp.iter_mut().zip(&self.perm) {
+            *t = b[p];
         }
         for i in 0..n {
-            let mut s = tmp[i];
-            for j in 0..i {
-                s -= self.a[i * n + j] * tmp[j];
-            }
+            let row = &a[i * n..i * n + i];
+            let s = row
+                .iter()
+                .zip(&tmp[..i])
+                .fold(tmp[i], |s, (l, x)| s - l * x);
             tmp[i] = s;
         }
         for i in (0..n).rev() {
-            let mut s = tmp[i];
-            for j in i + 1..n {
-                s -= self.a[i * n + j] * tmp[j];
-            }
-            tmp[i] = s / self.a[i * n + i];
+            let row = &a[i * n + i + 1..i * n + n];
+            let s = row
+                .iter()
+                .zip(&tmp[i + 1..])
+                .fold(tmp[i], |s, (u, x)| s - u * x);
+            tmp[i] = s / a[i * n + i];
         }
-        b.copy_from_slice(&tmp[..n]);
+        b[..n].copy_from_slice(tmp);
     }
 }
 

@@ -1336,6 +1336,11 @@ impl Linkage for PlanarLinkage {
                 item: "PlanarLinkage::solve (configuration made for another linkage)".into(),
             });
         }
+        if config.is_solved() && config.theta() == theta {
+            // Already the solution at exactly this input (an integrator's event check
+            // after its last stage): solving again would reproduce it.
+            return Ok(());
+        }
         let mut guard = self.scratch.borrow_mut();
         let s = guard.get_or_insert_with(|| self.new_scratch());
         self.solve_inner(theta, config, s)
