@@ -623,15 +623,18 @@ impl Plan {
         }
     }
 
-    /// Solves at `theta` into `cfg`, whose q holds the predicted coordinates and whose
-    /// bodies hold the previous solution at `cfg.theta()`.
+    /// Solves at `theta` into `cfg`, whose bodies hold the previous solution at
+    /// `cfg.theta()` and whose q holds the predicted coordinates if `predicted`, else the
+    /// previous ones (the prediction is then made here). `cfg` is written only on success.
     pub(super) fn solve(
         &self,
         cx: &Context<'_>,
         theta: f64,
         cfg: &mut Configuration,
         s: &mut DyadScratch,
+        predicted: bool,
     ) -> Result<()> {
+        let dt = theta - cfg.theta();
         self.cluster_motion(cx, theta, s)?;
         match &self.reduced {
             None => {
@@ -647,7 +650,11 @@ impl Plan {
         // the predicted q.
         for b in 1..cx.n_bodies {
             let m = &mut s.abs[b];
-            let pred = cfg.coordinates()[b - 1];
+            let mut pred = cfg.coordinates()[b - 1];
+            if !predicted {
+                let (d1, d2) = (cfg.coordinates_h()[b - 1], cfg.coordinates_h_prime()[b - 1]);
+                pred += d1 * dt + 0.5 * d2 * dt * dt;
+            }
             if m.angle.is_nan() {
                 m.angle = match cfg.rotation(b) {
                     Some((s0, c0)) if cfg.is_solved() => {

@@ -815,7 +815,7 @@ impl PlanarLinkage {
     /// Solves at `theta` from the predicted q in `cfg` by the method in force.
     fn solve_point(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
         match (self.structural(), s.dyad.as_mut()) {
-            (Some(plan), Some(ds)) => plan.solve(&self.context(), theta, cfg, ds),
+            (Some(plan), Some(ds)) => plan.solve(&self.context(), theta, cfg, ds, true),
             _ => self.newton(theta, cfg, s),
         }
     }
@@ -1171,6 +1171,13 @@ impl PlanarLinkage {
         s: &mut Scratch,
         depth: usize,
     ) -> Result<()> {
+        if let (Some(plan), Some(ds)) = (self.structural(), s.dyad.as_mut()) {
+            if plan.is_closed_form() {
+                // Exact at any θ, branch explicit, and `cfg` untouched on failure: no
+                // copy of the previous solution, no prediction written, no halving.
+                return plan.solve(&self.context(), theta, cfg, ds, false);
+            }
+        }
         let t0 = cfg.theta();
         let dt = theta - t0;
         prev.clone_from(cfg);
@@ -1180,8 +1187,6 @@ impl PlanarLinkage {
         }
         let outcome = self.solve_point(theta, cfg, s);
         let jump = match outcome {
-            // A closed-form branch is explicit: nothing to check.
-            Ok(()) if self.structural().is_some_and(Plan::is_closed_form) => None,
             Ok(()) => self.branch_check(theta, dt, prev, cfg),
             Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
                 theta,
