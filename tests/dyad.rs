@@ -162,3 +162,45 @@ mod machine {
         }
     }
 }
+
+/// A crank–rocker (a dyad) whose rocker pushes, through a rod, a wheel rolling on the
+/// ground: rod and wheel hang from the rocker in the reduced Newton, closed by rolling.
+#[test]
+fn four_bar_pushing_a_rolling_wheel_dyad_path_equals_newton() {
+    let (r1, r2, r3, r4) = (0.10, 0.03, 0.09, 0.07);
+    let fb = linkdyn::FourBar::new(r1, r2, r3, r4, Assembly::Open).unwrap();
+    let c0 = fb.solve_new(0.0).unwrap();
+    let tip = c0.body(3).point(Vec2::new(r4, 0.0)).position;
+    let radius = 0.02;
+    let centre = Vec2::new(tip.x + 0.15, radius);
+    let mut b = PlanarBuilder::new();
+    let crank = b.body("crank", 0.0);
+    let coupler = b.body("coupler", c0.body(2).angle);
+    let rocker = b.body("rocker", c0.body(3).angle);
+    let rod = b.body("rod", (centre - tip).y.atan2((centre - tip).x));
+    let wheel = b.body("wheel", 0.0);
+    let g = BodyId::GROUND;
+    let a = b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+    b.revolute(crank, Vec2::new(r2, 0.0), coupler, Vec2::zeros());
+    b.revolute(coupler, Vec2::new(r3, 0.0), rocker, Vec2::new(r4, 0.0));
+    b.revolute(g, Vec2::new(r1, 0.0), rocker, Vec2::zeros());
+    let len = (centre - tip).norm();
+    b.revolute(rocker, Vec2::new(r4, 0.0), rod, Vec2::zeros());
+    b.revolute(rod, Vec2::new(len, 0.0), wheel, Vec2::zeros());
+    b.rolling(
+        g,
+        Vec2::zeros(),
+        Vec2::new(1.0, 0.0),
+        wheel,
+        Vec2::zeros(),
+        radius,
+        centre.x,
+    );
+    b.input(a, 0.0);
+    let pl = b.build().unwrap();
+    march(
+        &pl,
+        (0..=720).map(|k| k as f64 * TAU / 360.0),
+        "four-bar + rolling wheel",
+    );
+}

@@ -177,29 +177,36 @@ enum DyadStep {
     },
 }
 
-/// Where a body's pose lives in the reduced Newton.
+/// A rigid unit of the reduced Newton: the cluster (moving with the base) or one
+/// remaining body.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Place {
-    /// The ground, or the cluster when the base is the ground: no unknowns.
-    Fixed,
-    /// In the cluster: moves with the base block (columns 0..3) when the base moves.
-    Cluster,
-    /// A remaining body with its own block starting at this column.
-    Free(usize),
+struct Node {
+    /// The body whose pose is the node's: the base for the cluster, else the body itself.
+    body: usize,
+    cluster: bool,
+    angle_col: usize,
+    /// Columns of x/scale and y/scale when the node hangs from nothing placed.
+    origin_col: Option<usize>,
+    /// The revolute pair it hangs from (joint, side of the joint on this node): its
+    /// origin then follows from its angle and the node it hangs from.
+    hinge: Option<(usize, usize)>,
+    /// The node it hangs from; `None` for the ground (or the fixed cluster).
+    parent: Option<usize>,
 }
 
 /// The reduced Newton over what does not decompose.
 #[derive(Debug, Clone, PartialEq)]
 struct Reduced {
-    /// Base block present (columns 0, 1, 2 = x/scale, y/scale, φ of the base).
-    moving_base: bool,
-    free: Vec<usize>,
+    /// In placement order: a node comes after the node it hangs from.
+    nodes: Vec<Node>,
+    /// For each body, the node that moves it (`None`: fixed).
+    node_of: Vec<Option<usize>>,
     /// q index → column of a remaining prismatic pair's slide.
     slides: Vec<(usize, usize)>,
+    /// The pairs that give equations (the hinges are satisfied by construction).
     joints: Vec<usize>,
     /// Cluster bodies whose absolute pose the remaining joints need.
     touched: Vec<usize>,
-    place: Vec<Place>,
     n: usize,
 }
 
@@ -230,6 +237,7 @@ pub(super) struct DyadScratch {
     resid: Vec<f64>,
     rhs: Vec<f64>,
     tmp: Vec<f64>,
+    hinge: Vec<Vec2>,
 }
 
 fn cross(a: Vec2, b: Vec2) -> f64 {
@@ -527,30 +535,97 @@ impl Plan {
             None
         } else {
             let moving_base = base != 0;
-            let mut place = vec![Place::Fixed; nb];
-            let mut col = if moving_base { 3 } else { 0 };
-            for (b, p) in place.iter_mut().enumerate() {
-                if known[b] && b != 0 && moving_base {
-                    *p = Place::Cluster;
+            // Candidate nodes: the cluster (when it moves) and each remaining body.
+            let mut member: Vec<Option<usize>> = vec![None; nb];
+            let mut cands: Vec<(usize, bool)> = Vec::new();
+            if moving_base {
+                cands.push((base, true));
+                for (b, m) in member.iter_mut().enumerate() {
+                    if known[b] && b != 0 {
+                        *m = Some(0);
+                    }
                 }
             }
-            if moving_base {
-                place[base] = Place::Cluster;
-            }
             for &b in &free {
-                place[b] = Place::Free(col);
+                member[b] = Some(cands.len());
+                cands.push((b, false));
+            }
+            // Hang nodes from placed ones by revolute pairs (their origins follow), the
+            // rest get a free pose.
+            let mut node_index: Vec<Option<usize>> = vec![None; cands.len()];
+            let mut hinge_used = vec![false; joints.len()];
+            let mut nodes: Vec<Node> = Vec::new();
+            let mut col = 0;
+            loop {
+                let mut progress = true;
+                while progress {
+                    progress = false;
+                    for &j in &rest_joints {
+                        let jt = &joints[j];
+                        if hinge_used[j] || !matches!(jt.kind, JointKind::Revolute) {
+                            continue;
+                        }
+                        for cs in 0..2 {
+                            let (cb, pb) = (jt.sides[cs].body, jt.sides[1 - cs].body);
+                            let Some(c) = member[cb] else { continue };
+                            let parent = match member[pb] {
+                                None => None,
+                                Some(p) => match node_index[p] {
+                                    Some(n) => Some(n),
+                                    None => continue,
+                                },
+                            };
+                            if node_index[c].is_some() || member[pb] == Some(c) {
+                                continue;
+                            }
+                            node_index[c] = Some(nodes.len());
+                            nodes.push(Node {
+                                body: cands[c].0,
+                                cluster: cands[c].1,
+                                angle_col: col,
+                                origin_col: None,
+                                hinge: Some((j, cs)),
+                                parent,
+                            });
+                            col += 1;
+                            hinge_used[j] = true;
+                            progress = true;
+                            break;
+                        }
+                    }
+                }
+                let Some(c) = (0..cands.len()).find(|&c| node_index[c].is_none()) else {
+                    break;
+                };
+                node_index[c] = Some(nodes.len());
+                nodes.push(Node {
+                    body: cands[c].0,
+                    cluster: cands[c].1,
+                    angle_col: col + 2,
+                    origin_col: Some(col),
+                    hinge: None,
+                    parent: None,
+                });
                 col += 3;
             }
+            let node_of: Vec<Option<usize>> = member
+                .iter()
+                .map(|m| m.and_then(|c| node_index[c]))
+                .collect();
             let mut slides = Vec::new();
             let mut rows = 0;
             let mut touched = Vec::new();
+            let mut eq_joints = Vec::new();
             for &j in &rest_joints {
                 let jt = &joints[j];
-                rows += 2;
-                if let Some((_, q)) = jt.prismatic {
-                    rows += 1;
-                    slides.push((q, col));
-                    col += 1;
+                if !hinge_used[j] {
+                    eq_joints.push(j);
+                    rows += 2;
+                    if let Some((_, q)) = jt.prismatic {
+                        rows += 1;
+                        slides.push((q, col));
+                        col += 1;
+                    }
                 }
                 for sd in &jt.sides {
                     let mut add = |b: usize| {
@@ -570,12 +645,11 @@ impl Plan {
                 return None;
             }
             Some(Reduced {
-                moving_base,
-                free,
+                nodes,
+                node_of,
                 slides,
-                joints: rest_joints,
+                joints: eq_joints,
                 touched,
-                place,
                 n: col,
             })
         };
@@ -620,6 +694,7 @@ impl Plan {
             resid: vec![0.0; n],
             rhs: vec![0.0; n],
             tmp: vec![0.0; n],
+            hinge: vec![Vec2::zeros(); self.reduced.as_ref().map_or(0, |r| r.nodes.len())],
         }
     }
 
@@ -897,18 +972,12 @@ impl Plan {
             k.origin + k.origin_h * dt + k.origin_h_prime * (0.5 * dt * dt)
         };
         let q_pred = cfg.coordinates();
-        if r.moving_base {
-            let o = predict(self.base);
-            s.z[0] = o.x / scale;
-            s.z[1] = o.y / scale;
-            s.z[2] = q_pred[self.base - 1];
-        }
-        for &b in &r.free {
-            if let Place::Free(col) = r.place[b] {
-                let o = predict(b);
-                s.z[col] = o.x / scale;
-                s.z[col + 1] = o.y / scale;
-                s.z[col + 2] = q_pred[b - 1];
+        for nd in &r.nodes {
+            s.z[nd.angle_col] = q_pred[nd.body - 1];
+            if let Some(oc) = nd.origin_col {
+                let o = predict(nd.body);
+                s.z[oc] = o.x / scale;
+                s.z[oc + 1] = o.y / scale;
             }
         }
         for &(q, col) in &r.slides {
@@ -977,7 +1046,7 @@ impl Plan {
             });
         }
         // s.abs holds the positions at z (the last residual evaluated z). First order.
-        self.set_rates(r, &z, None, None, s);
+        self.set_rates(cx, r, &z, None, None, s);
         self.rate_residual(cx, r, s, 1);
         for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
             *x = -y;
@@ -986,20 +1055,16 @@ impl Plan {
         let z1 = std::mem::take(&mut s.z_try);
         let mut z1 = z1;
         z1.copy_from_slice(&s.rhs);
-        self.set_rates(r, &z, Some(&z1), None, s);
+        self.set_rates(cx, r, &z, Some(&z1), None, s);
         self.rate_residual(cx, r, s, 2);
         for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
             *x = -y;
         }
         s.lu.solve(&mut s.rhs, &mut s.tmp);
         let z2 = std::mem::take(&mut s.rhs);
-        self.set_rates(r, &z, Some(&z1), Some(&z2), s);
+        self.set_rates(cx, r, &z, Some(&z1), Some(&z2), s);
         // Every cluster body, absolute.
-        let base = if r.moving_base {
-            s.abs[self.base]
-        } else {
-            Motion::default()
-        };
+        let base = s.abs[self.base];
         for &b in &self.cluster {
             s.abs[b] = base.compose(&s.rel[b]);
         }
@@ -1038,48 +1103,60 @@ impl Plan {
     }
 
     /// Absolute poses (zero rates) of the reduced bodies at z into `s.abs`, current angles
-    /// and slides into `s.q`.
-    fn set_positions(&self, r: &Reduced, z: &[f64], s: &mut DyadScratch) {
+    /// and slides into `s.q`, hinge points into `s.hinge`.
+    fn set_positions(&self, cx: &Context<'_>, r: &Reduced, z: &[f64], s: &mut DyadScratch) {
         let scale = self.scale;
-        let block = |col: usize| {
-            let (sn, cs) = z[col + 2].sin_cos();
-            Motion {
-                angle: z[col + 2],
+        s.abs[0] = Motion::default();
+        if self.base == 0 {
+            for &b in &r.touched {
+                s.abs[b] = s.rel[b];
+            }
+        }
+        for (k, nd) in r.nodes.iter().enumerate() {
+            let phi = z[nd.angle_col];
+            let (sn, cs) = phi.sin_cos();
+            let mut m = Motion {
+                angle: phi,
                 s: sn,
                 c: cs,
-                o: Vec2::new(z[col], z[col + 1]) * scale,
                 ..Motion::default()
+            };
+            match (nd.hinge, nd.origin_col) {
+                (Some((j, side)), _) => {
+                    let jt = &cx.joints[j];
+                    let wp = self.side_world(&jt.sides[1 - side], s);
+                    s.hinge[k] = wp;
+                    let own = &jt.sides[side];
+                    let local = if nd.cluster {
+                        let rel = &s.rel[own.body];
+                        rel.o + rel.rot(own.p0)
+                    } else {
+                        own.p0
+                    };
+                    m.o = wp - m.rot(local);
+                }
+                (None, Some(oc)) => m.o = Vec2::new(z[oc], z[oc + 1]) * scale,
+                (None, None) => {}
             }
-        };
-        let base = if r.moving_base {
-            block(0)
-        } else {
-            Motion::default()
-        };
-        s.abs[self.base] = base;
-        if self.base != 0 {
-            s.q[self.base - 1] = base.angle;
-        }
-        for &b in &r.touched {
-            s.abs[b] = base.compose(&s.rel[b]);
-            s.q[b - 1] = s.abs[b].angle;
-        }
-        for &b in &r.free {
-            if let Place::Free(col) = r.place[b] {
-                s.abs[b] = block(col);
-                s.q[b - 1] = z[col + 2];
+            s.abs[nd.body] = m;
+            s.q[nd.body - 1] = phi;
+            if nd.cluster {
+                for &b in &r.touched {
+                    s.abs[b] = m.compose(&s.rel[b]);
+                    s.q[b - 1] = s.abs[b].angle;
+                }
             }
         }
         for &(q, col) in &r.slides {
             s.q[q] = z[col];
         }
-        s.abs[0] = Motion::default();
     }
 
     /// Rates of the reduced unknowns (z′, z″; `None` = zero) with the cluster's relative
     /// motion, into `s.abs`, `s.qh`, `s.qhh`.
     fn set_rates(
         &self,
+        cx: &Context<'_>,
         r: &Reduced,
         z: &[f64],
         z1: Option<&[f64]>,
@@ -1088,39 +1165,59 @@ impl Plan {
     ) {
         let scale = self.scale;
         let get = |v: Option<&[f64]>, i: usize| v.map_or(0.0, |v| v[i]);
-        let block = |col: usize, m: &mut Motion| {
-            m.h = get(z1, col + 2);
-            m.hp = get(z2, col + 2);
-            m.oh = Vec2::new(get(z1, col), get(z1, col + 1)) * scale;
-            m.ohp = Vec2::new(get(z2, col), get(z2, col + 1)) * scale;
-        };
-        self.set_positions(r, z, s);
-        if r.moving_base {
-            let mut m = s.abs[self.base];
-            block(0, &mut m);
-            s.abs[self.base] = m;
-            s.qh[self.base - 1] = m.h;
-            s.qhh[self.base - 1] = m.hp;
-        }
-        let base = s.abs[self.base];
-        for &b in &r.touched {
-            let m = base.compose(&s.rel[b]);
-            s.abs[b] = m;
-            s.qh[b - 1] = m.h;
-            s.qhh[b - 1] = m.hp;
-        }
-        for &b in &r.free {
-            if let Place::Free(col) = r.place[b] {
-                let mut m = s.abs[b];
-                block(col, &mut m);
-                s.abs[b] = m;
-                s.qh[b - 1] = m.h;
-                s.qhh[b - 1] = m.hp;
-            }
-        }
+        self.set_positions(cx, r, z, s);
         for &(q, col) in &r.slides {
             s.qh[q] = get(z1, col);
             s.qhh[q] = get(z2, col);
+        }
+        if self.base == 0 {
+            for &b in &r.touched {
+                s.qh[b - 1] = s.abs[b].h;
+                s.qhh[b - 1] = s.abs[b].hp;
+            }
+        }
+        for nd in &r.nodes {
+            let mut m = s.abs[nd.body];
+            m.h = get(z1, nd.angle_col);
+            m.hp = get(z2, nd.angle_col);
+            match (nd.hinge, nd.origin_col) {
+                (Some((j, side)), _) => {
+                    let jt = &cx.joints[j];
+                    let ps = &jt.sides[1 - side];
+                    let pm = &s.abs[ps.body];
+                    let (_, w1, w2) =
+                        side_point(&pm.kinematics(), ps, (pm.s, pm.c), &s.q, &s.qh, &s.qhh);
+                    let own = &jt.sides[side];
+                    let (h, hp) = (m.h, m.hp);
+                    if nd.cluster {
+                        // o = W_p − R·r(θ), r the hinge in the base frame, moving with θ.
+                        let (r0, r1, r2) = s.rel[own.body].point(own.p0);
+                        let (rr, rr1, rr2) = (m.rot(r0), m.rot(r1), m.rot(r2));
+                        m.oh = w1 - perp(rr) * h - rr1;
+                        m.ohp = w2 - perp(rr) * hp + rr * (h * h) - perp(rr1) * (2.0 * h) - rr2;
+                    } else {
+                        let rl = m.rot(own.p0);
+                        m.oh = w1 - perp(rl) * h;
+                        m.ohp = w2 - perp(rl) * hp + rl * (h * h);
+                    }
+                }
+                (None, Some(oc)) => {
+                    m.oh = Vec2::new(get(z1, oc), get(z1, oc + 1)) * scale;
+                    m.ohp = Vec2::new(get(z2, oc), get(z2, oc + 1)) * scale;
+                }
+                (None, None) => {}
+            }
+            s.abs[nd.body] = m;
+            s.qh[nd.body - 1] = m.h;
+            s.qhh[nd.body - 1] = m.hp;
+            if nd.cluster {
+                for &b in &r.touched {
+                    let c = m.compose(&s.rel[b]);
+                    s.abs[b] = c;
+                    s.qh[b - 1] = c.h;
+                    s.qhh[b - 1] = c.hp;
+                }
+            }
         }
     }
 
@@ -1137,7 +1234,7 @@ impl Plan {
         z: &[f64],
         s: &mut DyadScratch,
     ) -> f64 {
-        self.set_positions(r, z, s);
+        self.set_positions(cx, r, z, s);
         let inv = 1.0 / self.scale;
         let mut row = 0;
         let mut norm = 0.0f64;
@@ -1171,28 +1268,37 @@ impl Plan {
     ) -> crate::math::Pivots {
         let inv = 1.0 / self.scale;
         s.lu.clear();
-        let angle_col = |b: usize| match r.place[b] {
-            Place::Fixed => None,
-            Place::Cluster => Some(2),
-            Place::Free(c) => Some(c + 2),
-        };
+        let angle_col = |b: usize| r.node_of[b].map(|k| r.nodes[k].angle_col);
         let mut row = 0;
         for &j in &r.joints {
             let jt = &cx.joints[j];
             for (sd, sign) in [(&jt.sides[0], 1.0), (&jt.sides[1], -1.0)] {
                 let m = s.abs[sd.body];
-                let block = match r.place[sd.body] {
-                    Place::Fixed => None,
-                    Place::Cluster => Some((0, s.abs[self.base].o)),
-                    Place::Free(c) => Some((c, m.o)),
-                };
-                if let Some((c, o)) = block {
-                    let w = self.side_world(sd, s);
-                    let t = perp(w - o) * (sign * inv);
-                    s.lu.add(row, c, sign);
-                    s.lu.add(row + 1, c + 1, sign);
-                    s.lu.add(row, c + 2, t.x);
-                    s.lu.add(row + 1, c + 2, t.y);
+                if let Some(mut k) = r.node_of[sd.body] {
+                    // Up the chain of hinges: each node's angle turns everything beyond
+                    // its pivot; a free node's origin translates it.
+                    let mut x = self.side_world(sd, s);
+                    loop {
+                        let nd = &r.nodes[k];
+                        let pivot = match nd.hinge {
+                            Some(_) => s.hinge[k],
+                            None => s.abs[nd.body].o,
+                        };
+                        let t = perp(x - pivot) * (sign * inv);
+                        s.lu.add(row, nd.angle_col, t.x);
+                        s.lu.add(row + 1, nd.angle_col, t.y);
+                        if let Some(oc) = nd.origin_col {
+                            s.lu.add(row, oc, sign);
+                            s.lu.add(row + 1, oc + 1, sign);
+                        }
+                        match (nd.hinge, nd.parent) {
+                            (Some(_), Some(p)) => {
+                                x = pivot;
+                                k = p;
+                            }
+                            _ => break,
+                        }
+                    }
                 }
                 if sd.has_lambda() {
                     let u = m.rot(sd.w) * (sign * inv);
