@@ -172,7 +172,8 @@ impl FourBar {
     /// B, C, φ₃, φ₄ at θ.
     fn positions(&self, theta: f64) -> Result<(Vec2, Vec2, f64, f64)> {
         finite(|| "four-bar input θ".into(), theta)?;
-        let b = Vec2::new(theta.cos(), theta.sin()) * self.r2;
+        let (sn, cs) = theta.sin_cos();
+        let b = Vec2::new(cs, sn) * self.r2;
         let d = Vec2::new(self.r1, 0.0);
         let e = d - b;
         let dist = e.norm();
@@ -198,17 +199,12 @@ impl FourBar {
     }
 }
 
-/// Solves i(a·x·e^{iφa} − b·y·e^{iφb}) = A for real x, y (the structure of the four-bar's
-/// first- and second-order loop equations).
-pub(crate) fn solve_pair(a: f64, phi_a: f64, b: f64, phi_b: f64, rhs: Vec2) -> (f64, f64) {
-    let rot = |v: Vec2, phi: f64| {
-        let (s, c) = phi.sin_cos();
-        v.x * c + v.y * s // Re(v·e^{−iφ})
-    };
-    let s = (phi_a - phi_b).sin();
-    let x = -rot(rhs, phi_b) / (a * s);
-    let y = -rot(rhs, phi_a) / (b * s);
-    (x, y)
+/// Solves i(a·x·e_a − b·y·e_b) = A for real x, y, with e_a, e_b the unit vectors
+/// e^{iφa}, e^{iφb} (the structure of the four-bar's first- and second-order loop
+/// equations): x = −A·e_b / (a sin(φa − φb)), y = −A·e_a / (b sin(φa − φb)).
+fn solve_pair(a: f64, ea: Vec2, b: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
+    let s = eb.x * ea.y - eb.y * ea.x;
+    (-rhs.dot(&eb) / (a * s), -rhs.dot(&ea) / (b * s))
 }
 
 impl Linkage for FourBar {
@@ -225,8 +221,10 @@ impl Linkage for FourBar {
     }
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
-        let (b, _c, phi3, phi4) = self.positions(theta)?;
-        let s34 = (phi3 - phi4).sin();
+        let (b, c, phi3, phi4) = self.positions(theta)?;
+        let (r2, r3, r4) = (self.r2, self.r3, self.r4);
+        let (e2, e3, e4) = (b / r2, (c - b) / r3, (c - Vec2::new(self.r1, 0.0)) / r4);
+        let s34 = e4.x * e3.y - e4.y * e3.x;
         if s34.abs() < self.toggle_limit {
             return Err(Error::Singular {
                 theta,
@@ -235,13 +233,11 @@ impl Linkage for FourBar {
                 loop_index: 0,
             });
         }
-        let e = |phi: f64| Vec2::new(phi.cos(), phi.sin());
-        let (r2, r3, r4) = (self.r2, self.r3, self.r4);
         // First order: i(r3 h3 e3 − r4 h4 e4) = −i r2 e2.
-        let (h3, h4) = solve_pair(r3, phi3, r4, phi4, perp(e(theta)) * -r2);
+        let (h3, h4) = solve_pair(r3, e3, r4, e4, -perp(b));
         // Second order: i(r3 h3′ e3 − r4 h4′ e4) = r2 e2 + r3 h3² e3 − r4 h4² e4.
-        let rhs = e(theta) * r2 + e(phi3) * (r3 * h3 * h3) - e(phi4) * (r4 * h4 * h4);
-        let (h3p, h4p) = solve_pair(r3, phi3, r4, phi4, rhs);
+        let rhs = b + e3 * (r3 * h3 * h3) - e4 * (r4 * h4 * h4);
+        let (h3p, h4p) = solve_pair(r3, e3, r4, e4, rhs);
         let parts = config.parts_mut();
         parts.q.copy_from_slice(&[theta, phi3, phi4]);
         parts.q_h.copy_from_slice(&[1.0, h3, h4]);
@@ -267,6 +263,10 @@ impl Linkage for FourBar {
             origin: Vec2::new(self.r1, 0.0),
             ..Default::default()
         };
+        let rot = |e: Vec2| (e.y, e.x);
+        config
+            .rotations_mut()
+            .copy_from_slice(&[(0.0, 1.0), rot(e2), rot(e3), rot(e4)]);
         config.mark_solved(theta);
         Ok(())
     }
