@@ -12,10 +12,12 @@
 //!
 //! What does not decompose (bodies outside the cluster, the joints among them, and the
 //! base's own placement when it is not the ground — for instance a walking machine whose
-//! frame is placed by a foot pin and a rolling wheel) is solved by a small Newton in
-//! maximal coordinates: each remaining body and the cluster as a whole get a pose
-//! (x, y, φ), each remaining prismatic pair its slide. Its coefficients follow from the
-//! same Jacobian with the cluster's relative motion as the θ-dependent part.
+//! frame is placed by a foot pin and a rolling wheel) is solved by a small Newton: each
+//! remaining body and the cluster as a whole is a node; a node joined by a revolute pair
+//! to the ground or to a placed node hangs from it (its angle is the only unknown),
+//! others get a pose (x, y, φ), each remaining prismatic pair its slide. Its coefficients
+//! follow from the same Jacobian with the cluster's relative motion as the θ-dependent
+//! part.
 
 use super::planar::{side_point, Joint};
 use crate::error::Error;
