@@ -91,6 +91,8 @@ pub struct Configuration {
     rotations_valid: bool,
     /// Sign of det Φ_q at this solution when a Newton solve found it, else 0.
     branch_sign: f64,
+    /// Identity of the linkage that solved it (0: none known).
+    solver: u64,
 }
 
 impl Clone for Configuration {
@@ -105,6 +107,7 @@ impl Clone for Configuration {
             rotations: self.rotations.clone(),
             rotations_valid: self.rotations_valid,
             branch_sign: self.branch_sign,
+            solver: self.solver,
         }
     }
 
@@ -120,6 +123,7 @@ impl Clone for Configuration {
         self.rotations.clone_from(&source.rotations);
         self.rotations_valid = source.rotations_valid;
         self.branch_sign = source.branch_sign;
+        self.solver = source.solver;
     }
 }
 
@@ -136,6 +140,7 @@ impl Configuration {
             rotations: vec![(0.0, 1.0); bodies],
             rotations_valid: false,
             branch_sign: 0.0,
+            solver: 0,
         }
     }
 
@@ -215,6 +220,7 @@ impl Configuration {
     /// Call [`Self::mark_solved`] when all are filled.
     pub fn parts_mut(&mut self) -> ConfigurationParts<'_> {
         self.rotations_valid = false;
+        self.solver = 0;
         ConfigurationParts {
             bodies: &mut self.bodies,
             q: &mut self.q,
@@ -233,6 +239,15 @@ impl Configuration {
     /// branch without passing a singular position.
     pub(crate) fn branch_sign(&self) -> f64 {
         self.branch_sign
+    }
+
+    /// Identity of the linkage that last solved this configuration (0: unknown).
+    pub(crate) fn solver(&self) -> u64 {
+        self.solver
+    }
+
+    pub(crate) fn set_solver(&mut self, id: u64) {
+        self.solver = id;
     }
 
     pub(crate) fn set_branch_sign(&mut self, sign: f64) {

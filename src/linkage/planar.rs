@@ -18,6 +18,9 @@ use crate::Result;
 use std::cell::RefCell;
 use std::f64::consts::PI;
 
+/// Source of [`PlanarLinkage`] identities (0 is "none").
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
 /// Index of a body in a [`PlanarLinkage`]; [`BodyId::GROUND`] is the fixed frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct BodyId(pub usize);
@@ -397,6 +400,8 @@ pub struct PlanarLinkage {
     input_joint: usize,
     cut_joints: Vec<usize>,
     plan: Option<Plan>,
+    /// Unique per build (clones share it: same mechanism, same solutions).
+    id: u64,
     scratch: RefCell<Option<Scratch>>,
 }
 
@@ -416,6 +421,7 @@ impl Clone for PlanarLinkage {
             input_joint: self.input_joint,
             cut_joints: self.cut_joints.clone(),
             plan: self.plan.clone(),
+            id: self.id,
             scratch: RefCell::new(None),
         }
     }
@@ -742,6 +748,7 @@ impl PlanarLinkage {
             input_joint: ij.0,
             cut_joints,
             plan: None,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             scratch: RefCell::new(None),
         };
         debug_assert_eq!(linkage.equation_count(), n_q);
@@ -1341,14 +1348,18 @@ impl Linkage for PlanarLinkage {
                 item: "PlanarLinkage::solve (configuration made for another linkage)".into(),
             });
         }
-        if config.is_solved() && config.theta() == theta {
-            // Already the solution at exactly this input (an integrator's event check
-            // after its last stage): solving again would reproduce it.
+        if config.is_solved() && config.theta() == theta && config.solver() == self.id {
+            // Already this linkage's solution at exactly this input (an integrator's
+            // event check after its last stage): solving again would reproduce it.
             return Ok(());
         }
         let mut guard = self.scratch.borrow_mut();
         let s = guard.get_or_insert_with(|| self.new_scratch());
-        self.solve_inner(theta, config, s)
+        let r = self.solve_inner(theta, config, s);
+        if r.is_ok() {
+            config.set_solver(self.id);
+        }
+        r
     }
 
     fn joints(&self) -> Vec<JointView> {
