@@ -2,7 +2,7 @@
 //! (NaN, ±∞, zero, negative zero, huge and tiny values mixed with ordinary ones): no panic,
 //! never a silent NaN — either a typed error or finite results. proptest turns any panic
 //! into a failure, so each property only has to check the results that do come back.
-//! 10 000 cases in all.
+//! 10 700 cases in all.
 
 use linkdyn::eom::{Gravity, MassProperties, SpringDamper, Torque, TorqueLaw};
 use linkdyn::integrate::{Dopri5, Dopri5Options, Rk4, Rk4Options};
@@ -216,6 +216,12 @@ mod quadruped {
                 }
             }
         }
+
+    }
+
+    proptest! {
+        // Each case walks the whole machine (a few ms): fewer of them.
+        #![proptest_config(ProptestConfig::with_cases(200))]
 
         #[test]
         fn walk_options(

@@ -125,7 +125,10 @@ impl Linkage for SliderCrank {
             origin_h: Vec2::new(xh, 0.0),
             origin_h_prime: Vec2::new(xhh, 0.0),
         };
-        config.check_finite(theta)?;
+        if let Err(e) = config.check_finite(theta) {
+            config.invalidate();
+            return Err(e);
+        }
         config.mark_solved(theta);
         Ok(())
     }
