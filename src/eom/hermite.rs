@@ -192,9 +192,9 @@ impl HermiteTable {
                 (s3 - s2) * self.step,
             ],
             slope_basis: [
-                (6.0 * s2 - 6.0 * s) / self.step,
+                (6.0 * s2 - 6.0 * s) * self.inv_step,
                 3.0 * s2 - 4.0 * s + 1.0,
-                (6.0 * s - 6.0 * s2) / self.step,
+                (6.0 * s - 6.0 * s2) * self.inv_step,
                 3.0 * s2 - 2.0 * s,
             ],
         })

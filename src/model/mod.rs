@@ -498,6 +498,8 @@ impl ModelFile {
             singular_ratio: s.singular_ratio,
             max_step: s.max_step,
             branch_tolerance: s.branch_tolerance,
+            // The method changes speed, not results (tests/dyad.rs): not a model datum.
+            ..SolverOptions::default()
         })
     }
 
