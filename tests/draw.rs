@@ -329,10 +329,28 @@ fn following_camera_moves_the_world_and_keeps_the_first_frame() {
 
 #[test]
 fn linkage_without_joints_still_gives_a_valid_document() {
-    // The closed-form FourBar shows no joints: nothing to draw, but no error and no NaN.
-    let fb = linkdyn::FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).unwrap();
+    // A linkage that shows no joints: nothing to draw, but no error and no NaN.
+    let fb = Hidden(linkdyn::FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).unwrap());
     let svg = draw::svg(&fb, &fb.solve_new(0.4).unwrap()).unwrap();
     let doc = roxmltree::Document::parse(&svg).expect("well-formed XML");
     assert_eq!(count_class(&doc, "body"), 0);
     assert!(!svg.contains("NaN") && !svg.contains("inf"));
+}
+
+/// A linkage that shows no joints (as a user's own closed form might not).
+struct Hidden(linkdyn::FourBar);
+
+impl linkdyn::Linkage for Hidden {
+    fn body_count(&self) -> usize {
+        self.0.body_count()
+    }
+    fn body_name(&self, index: usize) -> &str {
+        self.0.body_name(index)
+    }
+    fn coordinate_count(&self) -> usize {
+        self.0.coordinate_count()
+    }
+    fn solve(&self, theta: f64, config: &mut linkdyn::Configuration) -> linkdyn::Result<()> {
+        self.0.solve(theta, config)
+    }
 }

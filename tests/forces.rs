@@ -848,8 +848,8 @@ fn bad_state_and_unknown_loads_are_typed_errors() {
         .inverse_dynamics(0.0, 1.0, 0.0, &cfg)
         .unwrap()
         .is_finite());
-    // A closed-form linkage shows no joints: no force analysis, but no panic either.
-    let fb = FourBar::new(0.1, 0.03, 0.09, 0.07, Assembly::Open).unwrap();
+    // A linkage that shows no joints: no force analysis, but no panic either.
+    let fb = Hidden(FourBar::new(0.1, 0.03, 0.09, 0.07, Assembly::Open).unwrap());
     let closed = GeneralisedEom::new(fb, masses_for(4, 0.0)).unwrap();
     assert!(matches!(
         ForceAnalysis::new(&closed),
@@ -946,5 +946,23 @@ fn slider_input_gets_a_driving_force_along_its_guide() {
             force * v,
             de - p_loads
         );
+    }
+}
+
+/// A linkage that shows no joints (as a user's own closed form might not).
+struct Hidden(linkdyn::FourBar);
+
+impl linkdyn::Linkage for Hidden {
+    fn body_count(&self) -> usize {
+        self.0.body_count()
+    }
+    fn body_name(&self, index: usize) -> &str {
+        self.0.body_name(index)
+    }
+    fn coordinate_count(&self) -> usize {
+        self.0.coordinate_count()
+    }
+    fn solve(&self, theta: f64, config: &mut linkdyn::Configuration) -> linkdyn::Result<()> {
+        self.0.solve(theta, config)
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
-use crate::linkage::Linkage;
+use crate::linkage::{JointId, JointKind, JointView, Linkage};
 use crate::math::{perp, Vec2};
 use crate::Result;
 
@@ -210,6 +210,29 @@ fn solve_pair(a: f64, ea: Vec2, b: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
 impl Linkage for FourBar {
     fn body_count(&self) -> usize {
         4
+    }
+
+    /// A (ground–crank, the input), B (crank–coupler), C (coupler–rocker), D
+    /// (rocker–ground), in the bodies' frames described on [`FourBar`].
+    fn joints(&self) -> Vec<JointView> {
+        let x = |l: f64| Vec2::new(l, 0.0);
+        let pin = |a, point_a, b, point_b| JointView {
+            a,
+            point_a,
+            b,
+            point_b,
+            kind: JointKind::Revolute,
+        };
+        vec![
+            pin(0, Vec2::zeros(), 1, Vec2::zeros()),
+            pin(1, x(self.r2), 2, Vec2::zeros()),
+            pin(2, x(self.r3), 3, x(self.r4)),
+            pin(0, x(self.r1), 3, Vec2::zeros()),
+        ]
+    }
+
+    fn input_joint(&self) -> Option<JointId> {
+        Some(JointId(0))
     }
 
     fn body_name(&self, index: usize) -> &str {

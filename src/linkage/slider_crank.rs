@@ -2,7 +2,7 @@
 
 use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
-use crate::linkage::{Assembly, Linkage};
+use crate::linkage::{Assembly, JointId, JointKind, JointView, Linkage};
 use crate::math::{perp, Vec2};
 use crate::Result;
 
@@ -59,6 +59,37 @@ impl SliderCrank {
 impl Linkage for SliderCrank {
     fn body_count(&self) -> usize {
         4
+    }
+
+    /// A (ground–crank, the input), B (crank–rod), C (rod–slider), and the prismatic pair
+    /// of the slider on the ground line y = offset (through (0, offset), direction +x; the
+    /// slide is the slider's x), in the bodies' frames described on [`SliderCrank`].
+    fn joints(&self) -> Vec<JointView> {
+        let pin = |a, point_a, b, point_b| JointView {
+            a,
+            point_a,
+            b,
+            point_b,
+            kind: JointKind::Revolute,
+        };
+        vec![
+            pin(0, Vec2::zeros(), 1, Vec2::zeros()),
+            pin(1, Vec2::new(self.crank, 0.0), 2, Vec2::zeros()),
+            pin(2, Vec2::new(self.rod, 0.0), 3, Vec2::zeros()),
+            JointView {
+                a: 0,
+                point_a: Vec2::new(0.0, self.offset),
+                b: 3,
+                point_b: Vec2::zeros(),
+                kind: JointKind::Prismatic {
+                    direction: Vec2::new(1.0, 0.0),
+                },
+            },
+        ]
+    }
+
+    fn input_joint(&self) -> Option<JointId> {
+        Some(JointId(0))
     }
 
     fn body_name(&self, index: usize) -> &str {
