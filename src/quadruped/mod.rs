@@ -20,7 +20,7 @@ pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
 };
 pub use picture::WalkPicture;
-pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkSample};
+pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkRecord, WalkSample, WalkSummary};
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
 pub const DEFAULT_CARRIAGE_MASS: f64 = 0.3815;

@@ -1,6 +1,9 @@
 //! Walking dynamics: the generalised EOM of the machine under its current support foot,
 //! touch-down events located by the integrator, and an impact law at each switch.
 
+use std::cell::RefCell;
+use std::collections::VecDeque;
+
 use crate::eom::{cross_inertia, GeneralisedEom, Gravity, Torque, TorqueLaw};
 use crate::error::{finite, non_negative};
 use crate::integrate::{Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, State};
@@ -145,8 +148,51 @@ pub struct Walk {
     pub switches: Vec<Switch>,
     /// Largest |E_kin + V + impact losses − drive work − E₀| over the samples, J.
     pub energy_balance_error: f64,
+    /// Largest loop-closure residual of the support linkage over the samples, m
+    /// ([`PlanarLinkage::residual`]).
+    pub loop_residual: f64,
     /// Integrator steps accepted.
     pub steps: usize,
+}
+
+/// What a streamed walk ([`Machine::walk_with`]) hands over, in time order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum WalkRecord<'a> {
+    /// An output sample.
+    Sample(&'a WalkSample),
+    /// A support change.
+    Switch(&'a Switch),
+}
+
+/// The totals of a walk, without its samples ([`Machine::walk_with`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WalkSummary {
+    /// Samples handed over.
+    pub samples: usize,
+    /// Support changes handed over.
+    pub switches: usize,
+    /// Largest |E_kin + V + impact losses − drive work − E₀| over the samples, J.
+    pub energy_balance_error: f64,
+    /// Work done by the drive from the start to the last sample, J.
+    pub drive_work: f64,
+    /// Largest loop-closure residual of the support linkage over the samples, m
+    /// ([`PlanarLinkage::residual`]).
+    pub loop_residual: f64,
+    /// Integrator steps accepted.
+    pub steps: usize,
+}
+
+impl WalkSummary {
+    /// The energy balance error relative to the drive work done, |ΔE|/|W| (dimensionless;
+    /// infinite when no work was done and the balance is not exact).
+    pub fn relative_balance_error(&self) -> f64 {
+        if self.energy_balance_error == 0.0 {
+            0.0
+        } else {
+            self.energy_balance_error / self.drive_work.abs()
+        }
+    }
 }
 
 struct Phase {
@@ -167,8 +213,11 @@ struct WalkSystem<'m> {
     impact: ImpactLaw,
     drive: Drive,
     torque: f64,
-    phases: Vec<Phase>,
-    switches: Vec<Switch>,
+    /// Phases and switches not yet seen by the sample processor.
+    log: &'m RefCell<PhaseLog>,
+    /// Drive work before the current phase, J, and the drive angle at its start, rad.
+    phase_work: f64,
+    phase_angle: f64,
     lost: f64,
     work: f64,
     others: [Leg; 3],
@@ -240,11 +289,11 @@ impl OdeSystem for WalkSystem<'_> {
         let lost = 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after;
         let speed = |c: &Configuration, w: f64| c.body(bodies::FRAME).origin_h.x * w;
         // Drive work up to the switch, then a fresh phase.
-        let prev = self.phases.last().map_or(0.0, |p| p.work_before);
-        let start_angle = self.phases.last().map_or(0.0, |p| p.drive_angle_start);
-        self.work = prev + self.torque_signed() * (drive_angle(self.drive, &before) - start_angle);
+        self.work = self.phase_work
+            + self.torque_signed() * (drive_angle(self.drive, &before) - self.phase_angle);
         self.lost += lost;
-        self.switches.push(Switch {
+        let mut log = self.log.borrow_mut();
+        log.switches.push_back(Switch {
             t,
             theta: y[0],
             from,
@@ -255,14 +304,17 @@ impl OdeSystem for WalkSystem<'_> {
             skid_speed: foot.h.x * y[1],
             foot_x: foot.position.x,
         });
-        self.phases.push(Phase {
+        self.phase_work = self.work;
+        self.phase_angle = drive_angle(self.drive, &after);
+        log.phases.push_back(Phase {
             start: t,
             linkage: sl.clone(),
             support: to,
             work_before: self.work,
-            drive_angle_start: drive_angle(self.drive, &after),
+            drive_angle_start: self.phase_angle,
             lost_before: self.lost,
         });
+        drop(log);
         *self.eom.linkage_mut() = sl;
         self.cfg = after;
         self.support = to;
@@ -274,6 +326,114 @@ impl OdeSystem for WalkSystem<'_> {
 impl WalkSystem<'_> {
     fn torque_signed(&self) -> f64 {
         -self.torque
+    }
+}
+
+/// Phases and support changes made by the integrator's copy of the model, not yet
+/// taken by the sample maker (at most a few at any time).
+#[derive(Default)]
+struct PhaseLog {
+    phases: VecDeque<Phase>,
+    switches: VecDeque<Switch>,
+}
+
+/// Makes the output samples from interpolated states, on its own copy of the model.
+struct SampleMaker<'m> {
+    machine: &'m Machine,
+    options: &'m WalkOptions,
+    eom: GeneralisedEom<PlanarLinkage>,
+    cfg: Configuration,
+    current: Phase,
+    e0: Option<f64>,
+    summary: WalkSummary,
+    error: Option<Error>,
+    pending: Option<(f64, State)>,
+}
+
+impl SampleMaker<'_> {
+    fn sample<F: FnMut(WalkRecord<'_>)>(
+        &mut self,
+        t: f64,
+        y: State,
+        log: &RefCell<PhaseLog>,
+        sink: &mut F,
+    ) {
+        if self.error.is_some() {
+            return;
+        }
+        {
+            let mut log = log.borrow_mut();
+            while log.switches.front().is_some_and(|s| s.t <= t) {
+                if let Some(s) = log.switches.pop_front() {
+                    self.summary.switches += 1;
+                    sink(WalkRecord::Switch(&s));
+                }
+            }
+            // Samples at a switch instant belong to the phase after it.
+            let mut changed = false;
+            while log.phases.front().is_some_and(|p| t >= p.start) {
+                if let Some(mut p) = log.phases.pop_front() {
+                    std::mem::swap(self.eom.linkage_mut(), &mut p.linkage);
+                    self.current = p;
+                    changed = true;
+                }
+            }
+            if changed {
+                self.cfg.invalidate();
+            }
+        }
+        match self.make(t, y) {
+            Ok(s) => {
+                self.summary.samples += 1;
+                sink(WalkRecord::Sample(&s));
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    fn make(&mut self, t: f64, y: State) -> Result<WalkSample> {
+        let (eom, cfg, options, ph) = (&self.eom, &mut self.cfg, self.options, &self.current);
+        let terms = eom.terms(t, y[0], y[1], cfg)?;
+        let residual = eom.linkage().residual(cfg);
+        let frame = cfg.body(bodies::FRAME);
+        let a = frame.point(Vec2::zeros());
+        let mut feet = [Vec2::zeros(); 4];
+        for leg in Leg::ALL {
+            feet[leg.index()] = cfg
+                .body(bodies::leg_link(leg.index(), 8))
+                .point(self.machine.foot_local(leg))
+                .position;
+        }
+        let kinetic = eom.kinetic_energy(y[1], cfg);
+        let potential = eom.potential_energy(cfg);
+        let drive_work = ph.work_before
+            + (-options.torque) * (drive_angle(options.drive, cfg) - ph.drive_angle_start);
+        let balance = kinetic + potential + ph.lost_before - drive_work;
+        let e_ref = *self.e0.get_or_insert(balance);
+        let (foot_force, wheel_force) =
+            self.machine
+                .ground_forces(eom, cfg, ph.support, y[1], terms.acceleration, options)?;
+        let sum = &mut self.summary;
+        sum.energy_balance_error = sum.energy_balance_error.max((balance - e_ref).abs());
+        sum.loop_residual = sum.loop_residual.max(residual);
+        sum.drive_work = drive_work;
+        Ok(WalkSample {
+            t,
+            theta: y[0],
+            omega: y[1],
+            alpha: terms.acceleration,
+            support: ph.support,
+            crank_axis: a.position,
+            carriage_velocity: a.h * y[1],
+            carriage_acceleration: a.h * terms.acceleration + a.h_prime * y[1] * y[1],
+            pitch: frame.angle,
+            feet,
+            foot_force,
+            wheel_force,
+            kinetic,
+            potential,
+            drive_work,
+        })
     }
 }
 
@@ -319,15 +479,15 @@ impl Machine {
     }
 
     /// Walks the machine from rest (or the given initial rate) and returns the samples,
-    /// support changes and the energy balance.
+    /// support changes, the energy balance and the loop-closure residual.
+    ///
+    /// Built on [`Machine::walk_with`]: the same numbers, stored.
     ///
     /// # Errors
     /// Invalid options (among them an output interval that would store more than 10⁷
     /// samples); the linkage's and integrator's errors (a dead point, a step-size
     /// underflow) with the time and state where they happened.
     pub fn walk(&self, options: &WalkOptions) -> Result<Walk> {
-        non_negative(|| "walk: duration".into(), options.duration)?;
-        crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
         if options.duration / options.output_interval > MAX_SAMPLES {
             return Err(Error::InvalidParameter {
                 item: "walk: output interval".into(),
@@ -335,12 +495,60 @@ impl Machine {
                 reason: "stores more than 10⁷ samples over the duration; raise the interval",
             });
         }
+        let mut samples = Vec::new();
+        let mut switches = Vec::new();
+        let summary = self.walk_with(options, |record| match record {
+            WalkRecord::Sample(s) => samples.push(*s),
+            WalkRecord::Switch(s) => switches.push(*s),
+        })?;
+        Ok(Walk {
+            samples,
+            switches,
+            energy_balance_error: summary.energy_balance_error,
+            loop_residual: summary.loop_residual,
+            steps: summary.steps,
+        })
+    }
+
+    /// Walks the machine as [`Machine::walk`] does, handing each sample and support change
+    /// to `sink` as it is made and storing none: memory stays bounded however long the
+    /// walk (no 10⁷-sample guard applies).
+    ///
+    /// Records come in time order; a support change at time t comes after the samples
+    /// before t and before a sample at t (which belongs to the new support).
+    ///
+    /// # Errors
+    /// As [`Machine::walk`]; the records made before the error have been handed over.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::quadruped::*;
+    /// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
+    /// let options = WalkOptions { duration: 0.5, ..Default::default() };
+    /// let mut furthest = 0.0f64;
+    /// let summary = m.walk_with(&options, |r| {
+    ///     if let WalkRecord::Sample(s) = r {
+    ///         furthest = furthest.max(s.crank_axis.x.abs());
+    ///     }
+    /// })?;
+    /// assert_eq!(summary.samples, 501);
+    /// assert!(summary.loop_residual <= 1e-12 && furthest > 0.0);
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn walk_with<F>(&self, options: &WalkOptions, mut sink: F) -> Result<WalkSummary>
+    where
+        F: FnMut(WalkRecord<'_>),
+    {
+        non_negative(|| "walk: duration".into(), options.duration)?;
+        crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
         finite(|| "walk: theta0".into(), options.theta0)?;
         finite(|| "walk: omega0".into(), options.omega0)?;
         let support = self.support_leg(options.theta0)?;
         let sl = self.linkage(support, options.theta0, 0.0, 0.0)?;
         let eom = self.eom(sl.linkage.clone(), options)?;
         let cfg = sl.linkage.solve_new(options.theta0)?;
+        let angle0 = drive_angle(options.drive, &cfg);
+        let log = RefCell::new(PhaseLog::default());
         let mut sys = WalkSystem {
             machine: self,
             eom,
@@ -349,18 +557,39 @@ impl Machine {
             impact: options.impact,
             drive: options.drive,
             torque: options.torque,
-            phases: vec![Phase {
+            log: &log,
+            phase_work: 0.0,
+            phase_angle: angle0,
+            lost: 0.0,
+            work: 0.0,
+            others: others(support),
+        };
+        // The samples are made on a second copy of the model, as the integrator's copy
+        // is busy; a fresh clone of each support linkage, so every sample is solved alike.
+        let mut maker = SampleMaker {
+            machine: self,
+            options,
+            cfg: sl.linkage.configuration(),
+            eom: self.eom(sl.linkage.clone(), options)?,
+            current: Phase {
                 start: 0.0,
                 linkage: sl.linkage,
                 support,
                 work_before: 0.0,
-                drive_angle_start: drive_angle(options.drive, &cfg),
+                drive_angle_start: angle0,
                 lost_before: 0.0,
-            }],
-            switches: Vec::new(),
-            lost: 0.0,
-            work: 0.0,
-            others: others(support),
+            },
+            e0: None,
+            summary: WalkSummary {
+                samples: 0,
+                switches: 0,
+                energy_balance_error: 0.0,
+                drive_work: 0.0,
+                loop_residual: 0.0,
+                steps: 0,
+            },
+            error: None,
+            pending: None,
         };
         let mut dopri = Dopri5::new(Dopri5Options {
             rtol: options.rtol,
@@ -368,88 +597,45 @@ impl Machine {
             ..Default::default()
         })?;
         let dt = options.output_interval;
-        let mut raw: Vec<(f64, State)> = Vec::new();
         let mut next = 0usize;
         let y0 = [options.theta0, options.omega0];
         let outcome = dopri.integrate(&mut sys, 0.0, y0, options.duration, |r| {
             if let Report::Step(s) = r {
+                // A sample at the end of the previous step waits for the support change
+                // that may happen there.
+                if let Some((t, y)) = maker.pending.take() {
+                    maker.sample(t, y, &log, &mut sink);
+                }
                 loop {
                     let t = next as f64 * dt;
                     if t > s.t1() || t > options.duration {
                         break;
                     }
                     if t >= s.t0() {
-                        raw.push((t, s.interpolate(t)));
+                        let y = s.interpolate(t);
+                        if t == s.t1() {
+                            maker.pending = Some((t, y));
+                        } else {
+                            maker.sample(t, y, &log, &mut sink);
+                        }
                     }
                     next += 1;
                 }
             }
-        })?;
-        let phases = std::mem::take(&mut sys.phases);
-        let switches = std::mem::take(&mut sys.switches);
-        let eom = sys.eom;
-        let mut samples = Vec::with_capacity(raw.len());
-        let mut e0 = None;
-        let mut worst = 0.0f64;
-        let mut pi = 0usize;
-        let mut cfg = phases[0].linkage.configuration();
-        let mut eom = eom;
-        *eom.linkage_mut() = phases[0].linkage.clone();
-        for (t, y) in raw {
-            // Samples at a switch instant belong to the phase after it.
-            let mut changed = false;
-            while pi + 1 < phases.len() && t >= phases[pi + 1].start {
-                pi += 1;
-                changed = true;
-            }
-            if changed {
-                *eom.linkage_mut() = phases[pi].linkage.clone();
-                cfg.invalidate();
-            }
-            let ph = &phases[pi];
-            let terms = eom.terms(t, y[0], y[1], &mut cfg)?;
-            let frame = cfg.body(bodies::FRAME);
-            let a = frame.point(Vec2::zeros());
-            let mut feet = [Vec2::zeros(); 4];
-            for leg in Leg::ALL {
-                feet[leg.index()] = cfg
-                    .body(bodies::leg_link(leg.index(), 8))
-                    .point(self.foot_local(leg))
-                    .position;
-            }
-            let kinetic = eom.kinetic_energy(y[1], &cfg);
-            let potential = eom.potential_energy(&cfg);
-            let drive_work = ph.work_before
-                + (-options.torque) * (drive_angle(options.drive, &cfg) - ph.drive_angle_start);
-            let balance = kinetic + potential + ph.lost_before - drive_work;
-            let e_ref = *e0.get_or_insert(balance);
-            worst = worst.max((balance - e_ref).abs());
-            let (foot_force, wheel_force) =
-                self.ground_forces(&eom, &cfg, ph.support, y[1], terms.acceleration, options)?;
-            samples.push(WalkSample {
-                t,
-                theta: y[0],
-                omega: y[1],
-                alpha: terms.acceleration,
-                support: ph.support,
-                crank_axis: a.position,
-                carriage_velocity: a.h * y[1],
-                carriage_acceleration: a.h * terms.acceleration + a.h_prime * y[1] * y[1],
-                pitch: frame.angle,
-                feet,
-                foot_force,
-                wheel_force,
-                kinetic,
-                potential,
-                drive_work,
-            });
+        });
+        if let Some((t, y)) = maker.pending.take() {
+            maker.sample(t, y, &log, &mut sink);
         }
-        Ok(Walk {
-            samples,
-            switches,
-            energy_balance_error: worst,
-            steps: outcome.stats.accepted,
-        })
+        let outcome = outcome?;
+        if let Some(e) = maker.error {
+            return Err(e);
+        }
+        for s in log.borrow_mut().switches.drain(..) {
+            maker.summary.switches += 1;
+            sink(WalkRecord::Switch(&s));
+        }
+        maker.summary.steps = outcome.stats.accepted;
+        Ok(maker.summary)
     }
 
     /// Ground forces on the support foot and on the wheel (N, ground frame) from the
