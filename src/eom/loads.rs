@@ -111,10 +111,11 @@ pub trait Load: fmt::Debug + Send + Sync {
         false
     }
 
-    /// Checks the body indices against the linkage's `body_count`.
+    /// Checks the body indices against the linkage's `body_count`, and the load's numbers.
     ///
     /// # Errors
-    /// [`Error::UnknownIndex`] for a body that does not exist.
+    /// [`Error::UnknownIndex`] for a body that does not exist, [`Error::InvalidParameter`]
+    /// for a number out of its domain (non-finite, a negative stiffness).
     fn validate(&self, _body_count: usize) -> Result<()> {
         Ok(())
     }
@@ -305,6 +306,10 @@ impl Load for Gravity {
     fn name(&self) -> String {
         "gravity".into()
     }
+    fn validate(&self, _n: usize) -> Result<()> {
+        finite(|| "gravity: g.x".into(), self.g.x)?;
+        finite(|| "gravity: g.y".into(), self.g.y).map(|_| ())
+    }
     fn wrenches(&self, ctx: &LoadContext<'_>, out: &mut Vec<Wrench>) -> bool {
         for (i, (m, b)) in ctx
             .masses
@@ -353,7 +358,11 @@ impl Load for PointForce {
         true
     }
     fn validate(&self, n: usize) -> Result<()> {
-        check_body(self.body, n, "point force: body")
+        check_body(self.body, n, "point force: body")?;
+        finite(|| "point force: point.x".into(), self.point.x)?;
+        finite(|| "point force: point.y".into(), self.point.y)?;
+        finite(|| "point force: force.x".into(), self.force.x)?;
+        finite(|| "point force: force.y".into(), self.force.y).map(|_| ())
     }
 }
 
@@ -452,9 +461,19 @@ impl Load for SpringDamper {
     fn name(&self) -> String {
         format!("spring_{}_{}", self.a.0, self.b.0)
     }
+    /// The bodies exist, and the numbers pass [`SpringDamper::new`]'s checks (the fields
+    /// are public, so a literal may bypass it).
     fn validate(&self, n: usize) -> Result<()> {
         check_body(self.a.0, n, "spring: body a")?;
-        check_body(self.b.0, n, "spring: body b")
+        check_body(self.b.0, n, "spring: body b")?;
+        Self::new(
+            self.a,
+            self.b,
+            self.stiffness,
+            self.free_length,
+            self.damping,
+        )
+        .map(|_| ())
     }
 }
 

@@ -375,7 +375,8 @@ impl PlanarBuilder {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] (non-finite point, zero direction, non-positive radius,
-    /// two joints of one body at the same point), [`Error::UnknownIndex`] (a body or the
+    /// a body whose joint points all coincide — the ground too, when all its pivots are
+    /// revolute), [`Error::UnknownIndex`] (a body or the
     /// input joint that does not exist, an input on a rolling pair),
     /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], and the solver's errors
     /// when the approximate pose does not assemble.
@@ -573,7 +574,10 @@ impl PlanarLinkage {
             });
         }
         // A moving body whose joint points all coincide has no defined angle (zero
-        // length), unless a prismatic or rolling pair fixes its angle.
+        // length), unless a prismatic or rolling pair fixes its angle. The same of the
+        // ground: if all its pivots are revolute and coincide (a four-bar's two ground
+        // pivots at one place), the moving bodies can only turn about that point as one
+        // rigid structure (F = 1 leaves them no relative motion) — a zero ground link.
         let mut scale_sum = 0.0;
         let mut scale_n = 0usize;
         let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); n_bodies];
@@ -598,10 +602,11 @@ impl PlanarLinkage {
                     }
                 }
             }
-            if body != 0 && list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
+            if list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
+                let what = if body == 0 { "pivots" } else { "joint points" };
                 return Err(bad(
                     format!(
-                        "body {body} ({}): all {} joint points coincide",
+                        "body {body} ({}): all {} {what} coincide",
                         bld.names[body],
                         list.len()
                     ),
