@@ -5,8 +5,8 @@
 
 use linkdyn::{
     reference, Assembly, BodyId, Error, GeneralisedEom, Gravity, Linkage, MassProperties,
-    PlanarBuilder, PlanarLinkage, PointForce, SpringDamper, Torque, TorqueLaw, TorsionSpringDamper,
-    Vec2,
+    PlanarBuilder, PlanarLinkage, PointForce, SolverOptions, SpringDamper, Torque, TorqueLaw,
+    TorsionSpringDamper, Vec2,
 };
 
 const G: BodyId = BodyId::GROUND;
@@ -204,4 +204,79 @@ fn loads_built_as_literals_are_checked_when_added() {
             g: Vec2::new(0.0, -9.81)
         })
         .is_ok());
+}
+
+#[test]
+fn solver_options_out_of_their_domain_are_invalid_parameters() {
+    let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.5).unwrap();
+    let d = SolverOptions::default();
+    for (options, what) in [
+        (
+            SolverOptions {
+                tolerance: f64::NAN,
+                ..d
+            },
+            "tolerance",
+        ),
+        (
+            SolverOptions {
+                tolerance: -1e-13,
+                ..d
+            },
+            "tolerance",
+        ),
+        (
+            SolverOptions {
+                singular_ratio: f64::NAN,
+                ..d
+            },
+            "singular_ratio",
+        ),
+        (
+            SolverOptions {
+                singular_ratio: 0.0,
+                ..d
+            },
+            "singular_ratio",
+        ),
+        (SolverOptions { max_step: 0.0, ..d }, "max_step"),
+        (
+            SolverOptions {
+                max_step: f64::INFINITY,
+                ..d
+            },
+            "max_step",
+        ),
+        (
+            SolverOptions {
+                branch_tolerance: -0.5,
+                ..d
+            },
+            "branch_tolerance",
+        ),
+        (
+            SolverOptions {
+                max_iterations: 0,
+                ..d
+            },
+            "max_iterations",
+        ),
+    ] {
+        // Set on a built linkage: the solve refuses them.
+        let set = fb.clone().with_options(options);
+        let (item, _) = invalid(set.solve_new(1.0));
+        assert!(item.contains(what), "{item}");
+        // Given to the builder: the build refuses them.
+        let mut b = PlanarBuilder::new();
+        let crank = b.body("crank", 0.5);
+        let coupler = b.body("coupler", 0.3);
+        let rocker = b.body("rocker", 1.6);
+        let a = b.revolute(G, Vec2::zeros(), crank, Vec2::zeros());
+        b.revolute(crank, Vec2::new(0.03, 0.0), coupler, Vec2::zeros());
+        b.revolute(coupler, Vec2::new(0.09, 0.0), rocker, Vec2::new(0.07, 0.0));
+        b.revolute(G, Vec2::new(0.10, 0.0), rocker, Vec2::zeros());
+        b.input(a, 0.5).options(options);
+        let (item, _) = invalid(b.build());
+        assert!(item.contains(what), "{item}");
+    }
 }

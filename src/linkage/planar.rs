@@ -101,6 +101,44 @@ pub struct SolverOptions {
     pub method: SolveMethod,
 }
 
+impl SolverOptions {
+    /// Checks the options: tolerance, singular ratio, maximum step and branch tolerance
+    /// finite and > 0, at least one Newton iteration. [`PlanarBuilder::build`] and every
+    /// solve check them, so options set with [`PlanarLinkage::with_options`] are checked
+    /// too.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the option and its value.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::SolverOptions;
+    /// assert!(SolverOptions::default().validate().is_ok());
+    /// let nan = SolverOptions { singular_ratio: f64::NAN, ..Default::default() };
+    /// assert!(nan.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        positive(|| "solver options: tolerance".into(), self.tolerance)?;
+        positive(
+            || "solver options: singular_ratio".into(),
+            self.singular_ratio,
+        )?;
+        positive(|| "solver options: max_step".into(), self.max_step)?;
+        positive(
+            || "solver options: branch_tolerance".into(),
+            self.branch_tolerance,
+        )?;
+        if self.max_iterations == 0 {
+            return Err(bad(
+                "solver options: max_iterations".into(),
+                0.0,
+                "at least one Newton iteration",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// How a [`PlanarLinkage`] solves its positions and coefficients.
 ///
 /// Both methods give the same configuration to round-off (a test holds them to 1e-12);
@@ -378,7 +416,8 @@ impl PlanarBuilder {
     /// a body whose joint points all coincide — the ground too, when all its pivots are
     /// revolute), [`Error::UnknownIndex`] (a body or the
     /// input joint that does not exist, an input on a rolling pair),
-    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], and the solver's errors
+    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], invalid
+    /// [`SolverOptions`], and the solver's errors
     /// when the approximate pose does not assemble.
     pub fn build(&self) -> Result<PlanarLinkage> {
         PlanarLinkage::from_builder(self)
@@ -441,6 +480,7 @@ fn bad(item: String, value: f64, reason: &'static str) -> Error {
 
 impl PlanarLinkage {
     fn from_builder(bld: &PlanarBuilder) -> Result<Self> {
+        bld.options.validate()?;
         let n_bodies = bld.names.len();
         let topo = bld.topology();
         if topo.mobility() != 1 {
@@ -1357,6 +1397,7 @@ impl Linkage for PlanarLinkage {
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         finite(|| "input θ".into(), theta)?;
+        self.options.validate()?;
         if config.bodies().len() != self.names.len() || config.coordinates().len() != self.n_q {
             return Err(Error::UnknownIndex {
                 kind: "body",

@@ -641,6 +641,10 @@ impl Machine {
     /// Ground forces on the support foot and on the wheel (N, ground frame) from the
     /// momentum balance of the whole machine, the wheel's own moment balance giving the
     /// wheel's tangential force.
+    ///
+    /// # Errors
+    /// [`Error::ReactionsUndetermined`] when the foot and the wheel contact share one
+    /// vertical line (no lever arm to split the normal forces).
     fn ground_forces(
         &self,
         eom: &GeneralisedEom<PlanarLinkage>,
@@ -681,11 +685,17 @@ impl Machine {
         let contact = wheel.origin - Vec2::new(0.0, r);
         // (r_c − P) × (f_t, N) = dx·N − dy·f_t.
         let d = contact - foot;
-        let n = if d.x.abs() > 0.0 {
-            (ang + d.y * f_t) / d.x
-        } else {
-            f64::NAN
-        };
+        // With the wheel contact straight below or above the foot the two normal forces
+        // have no lever arm between them: the split is undetermined, not NaN.
+        if d.x == 0.0 {
+            return Err(Error::ReactionsUndetermined {
+                theta: cfg.theta(),
+                condition: f64::INFINITY,
+                limit: f64::MAX,
+                body: bodies::WHEEL,
+            });
+        }
+        let n = (ang + d.y * f_t) / d.x;
         let wheel_force = Vec2::new(f_t, n);
         let _ = perp;
         Ok((lin - wheel_force, wheel_force))
