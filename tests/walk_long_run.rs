@@ -174,3 +174,48 @@ fn records_come_in_time_order_with_each_switch_before_the_samples_of_its_support
     .unwrap();
     assert!(switches > 5);
 }
+
+#[test]
+fn a_walk_past_its_step_budget_stops_with_the_state_and_keeps_its_samples() {
+    let m = design_n();
+    let options = WalkOptions {
+        duration: 10.0,
+        max_steps: 2_000,
+        ..Default::default()
+    };
+    let mut last_t = None;
+    let r = m.walk_with(&options, |r| {
+        if let WalkRecord::Sample(s) = r {
+            last_t = Some(s.t);
+        }
+    });
+    match r {
+        Err(linkdyn::Error::TooManySteps {
+            t,
+            steps,
+            theta,
+            omega,
+        }) => {
+            assert_eq!(steps, 2_000);
+            assert!(t > 1.0 && t < 10.0, "t = {t}");
+            assert!(theta.is_finite() && omega.is_finite());
+            let last = last_t.expect("samples before the stop were handed over");
+            assert!(
+                last <= t && last > t - 0.01,
+                "last sample {last} s, stop {t} s"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // The default budget walks the same 10 s through.
+    let full = m
+        .walk_with(
+            &WalkOptions {
+                duration: 10.0,
+                ..Default::default()
+            },
+            |_| {},
+        )
+        .unwrap();
+    assert!(full.steps > 2_000);
+}

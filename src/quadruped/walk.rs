@@ -62,6 +62,10 @@ pub struct WalkOptions {
     pub omega0: f64,
     /// Relative tolerance of the integrator. Default 1e-9.
     pub rtol: f64,
+    /// Most integrator steps (accepted and rejected) before [`Error::TooManySteps`].
+    /// Default 1 000 000, about 30 min of walking at the default rtol; raise it for longer
+    /// streamed walks ([`Machine::walk_with`]).
+    pub max_steps: usize,
 }
 
 impl Default for WalkOptions {
@@ -77,6 +81,7 @@ impl Default for WalkOptions {
             theta0: 0.0,
             omega0: 0.0,
             rtol: 1e-9,
+            max_steps: 1_000_000,
         }
     }
 }
@@ -594,6 +599,7 @@ impl Machine {
         let mut dopri = Dopri5::new(Dopri5Options {
             rtol: options.rtol,
             atol: [1e-12, 1e-10],
+            max_steps: options.max_steps,
             ..Default::default()
         })?;
         let dt = options.output_interval;
