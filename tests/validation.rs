@@ -280,3 +280,38 @@ fn solver_options_out_of_their_domain_are_invalid_parameters() {
         assert!(item.contains(what), "{item}");
     }
 }
+
+#[cfg(feature = "quadruped")]
+#[test]
+fn walking_machine_poses_refuse_non_finite_angles_and_positions() {
+    use linkdyn::quadruped::*;
+    let m = Machine::new(
+        LegDimensions::design_n(),
+        CrankArrangement::A,
+        MassAssumptions::default(),
+    )
+    .unwrap();
+    for bad in [f64::NAN, f64::INFINITY] {
+        let (item, value) = invalid(m.leg_pose(Leg::LeftFront, bad));
+        assert!(item.contains("leg pose"), "{item}");
+        assert!(!value.is_finite());
+        invalid(m.foot_heights(Leg::RightRear, bad));
+        invalid(m.support_leg(bad));
+        // Before, a NaN foot position gave a frame pose at x = NaN.
+        let (item, _) = invalid(m.frame_pose(Leg::LeftFront, 0.1, bad));
+        assert!(item.contains("foot x"), "{item}");
+    }
+    let walk = m
+        .walk(&WalkOptions {
+            duration: 0.05,
+            ..Default::default()
+        })
+        .unwrap();
+    let sample = walk.samples[10];
+    assert!(m.body_poses(&sample, 0.0).is_ok());
+    let (item, _) = invalid(m.body_poses(&sample, f64::NAN));
+    assert!(item.contains("wheel angle"), "{item}");
+    let mut off = sample;
+    off.pitch = f64::INFINITY;
+    invalid(m.body_poses(&off, 0.0));
+}

@@ -163,8 +163,10 @@ impl LegDimensions {
     /// the rhombus D-f-g-e on its parallelogram branch g = f + e − D.
     ///
     /// # Errors
-    /// [`Error::ClosureFailed`] where a crank-rocker cannot assemble.
+    /// [`Error::InvalidParameter`] for a non-finite pin angle; [`Error::ClosureFailed`]
+    /// where a crank-rocker cannot assemble.
     pub fn leg_pose(&self, side: LegSide, pin_angle: f64) -> Result<LegPose> {
+        finite(|| format!("{side:?} leg pose: crank pin angle"), pin_angle)?;
         let m = side.mirror();
         // Solve the front leg at the mirrored pin angle, then mirror back.
         let th = if m > 0.0 {

@@ -233,8 +233,10 @@ impl Machine {
     /// ground (closed form: the wheel centre at height r11).
     ///
     /// # Errors
+    /// [`Error::InvalidParameter`] for a non-finite θ or `foot_x`;
     /// [`Error::ClosureFailed`] when the wheel cannot reach the ground.
     pub fn frame_pose(&self, support: Leg, theta: f64, foot_x: f64) -> Result<FramePose> {
+        finite(|| "frame pose: support foot x".into(), foot_x)?;
         let foot = self.leg_pose(support, theta)?.foot;
         let d = self.dims.wheel_axle() - foot;
         let s = self.dims.r11 / d.norm();

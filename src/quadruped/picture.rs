@@ -2,7 +2,7 @@
 //! sample, the machine's sketch, and the animated SVG of a walk.
 
 use crate::draw::{AnimationOptions, Camera, Drawing, Frame, Interpolation, Pose, Sketch, Style};
-use crate::error::{positive, Error};
+use crate::error::{finite, positive, Error};
 use crate::math::Vec2;
 use crate::quadruped::{bodies, Leg, Machine, Walk, WalkSample};
 use crate::Result;
@@ -58,8 +58,17 @@ impl Machine {
     /// sample's (crank axis, pitch), the legs follow in closed form from its crank angle.
     ///
     /// # Errors
-    /// The legs' [`Error::ClosureFailed`] for a crank angle where a leg cannot assemble.
+    /// [`Error::InvalidParameter`] for a non-finite wheel angle, crank axis or pitch; the
+    /// legs' [`Error::ClosureFailed`] for a crank angle where a leg cannot assemble.
     pub fn body_poses(&self, sample: &WalkSample, wheel_angle: f64) -> Result<Vec<Pose>> {
+        for (what, v) in [
+            ("wheel angle", wheel_angle),
+            ("sample crank axis x", sample.crank_axis.x),
+            ("sample crank axis y", sample.crank_axis.y),
+            ("sample pitch", sample.pitch),
+        ] {
+            finite(|| format!("body poses: {what}"), v)?;
+        }
         let frame = super::FramePose {
             origin: sample.crank_axis,
             pitch: sample.pitch,
