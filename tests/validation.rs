@@ -315,3 +315,22 @@ fn walking_machine_poses_refuse_non_finite_angles_and_positions() {
     off.pitch = f64::INFINITY;
     invalid(m.body_poses(&off, 0.0));
 }
+
+#[test]
+fn equation_of_motion_at_a_non_finite_rate_is_non_finite_not_nan() {
+    let eom = eom()
+        .with_load(Torque::new(1, 0, TorqueLaw::Constant(0.1)).unwrap())
+        .unwrap();
+    let mut cfg = eom.linkage().configuration();
+    assert!(eom.terms(0.0, 1.0, 2.0, &mut cfg).is_ok());
+    // θ̈ = (M − Cθ̇²)/I: a constant torque's M is finite whatever θ̇, so only θ̈ shows it.
+    for omega in [f64::NAN, f64::INFINITY, 1e200] {
+        match eom.terms(0.0, 1.0, omega, &mut cfg) {
+            Err(Error::NonFinite { what, omega: w, .. }) => {
+                assert_eq!(what, "generalised acceleration");
+                assert!(w.is_nan() || w == omega);
+            }
+            other => panic!("θ̇ = {omega}: {other:?}"),
+        }
+    }
+}

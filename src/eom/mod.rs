@@ -136,7 +136,8 @@ impl<L: Linkage> GeneralisedEom<L> {
     ///
     /// # Errors
     /// The linkage's solve errors; [`Error::NonPositiveInertia`] where I ≤ 0 (a massless
-    /// mechanism); [`Error::NonFinite`] for a non-finite I, C or M (an overflow).
+    /// mechanism); [`Error::NonFinite`] for a non-finite I, C, M or θ̈ (an overflow, a
+    /// non-finite θ̇ or t).
     pub fn terms(
         &self,
         t: f64,
@@ -175,11 +176,21 @@ impl<L: Linkage> GeneralisedEom<L> {
                 omega,
             });
         }
+        let acceleration = (moment - centripetal * omega * omega) / inertia;
+        if !acceleration.is_finite() {
+            // A non-finite θ̇ (or one whose square overflows) with a finite moment.
+            return Err(Error::NonFinite {
+                what: "generalised acceleration",
+                t,
+                theta,
+                omega,
+            });
+        }
         Ok(Terms {
             inertia,
             centripetal,
             moment,
-            acceleration: (moment - centripetal * omega * omega) / inertia,
+            acceleration,
         })
     }
 
