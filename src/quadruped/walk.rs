@@ -493,6 +493,8 @@ impl Machine {
     /// samples); the linkage's and integrator's errors (a dead point, a step-size
     /// underflow) with the time and state where they happened.
     pub fn walk(&self, options: &WalkOptions) -> Result<Walk> {
+        non_negative(|| "walk: duration".into(), options.duration)?;
+        crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
         if options.duration / options.output_interval > MAX_SAMPLES {
             return Err(Error::InvalidParameter {
                 item: "walk: output interval".into(),
