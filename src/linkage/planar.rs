@@ -101,6 +101,44 @@ pub struct SolverOptions {
     pub method: SolveMethod,
 }
 
+impl SolverOptions {
+    /// Checks the options: tolerance, singular ratio, maximum step and branch tolerance
+    /// finite and > 0, at least one Newton iteration. [`PlanarBuilder::build`] and every
+    /// solve check them, so options set with [`PlanarLinkage::with_options`] are checked
+    /// too.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the option and its value.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::SolverOptions;
+    /// assert!(SolverOptions::default().validate().is_ok());
+    /// let nan = SolverOptions { singular_ratio: f64::NAN, ..Default::default() };
+    /// assert!(nan.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        positive(|| "solver options: tolerance".into(), self.tolerance)?;
+        positive(
+            || "solver options: singular_ratio".into(),
+            self.singular_ratio,
+        )?;
+        positive(|| "solver options: max_step".into(), self.max_step)?;
+        positive(
+            || "solver options: branch_tolerance".into(),
+            self.branch_tolerance,
+        )?;
+        if self.max_iterations == 0 {
+            return Err(bad(
+                "solver options: max_iterations".into(),
+                0.0,
+                "at least one Newton iteration",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// How a [`PlanarLinkage`] solves its positions and coefficients.
 ///
 /// Both methods give the same configuration to round-off (a test holds them to 1e-12);
@@ -375,9 +413,11 @@ impl PlanarBuilder {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] (non-finite point, zero direction, non-positive radius,
-    /// two joints of one body at the same point), [`Error::UnknownIndex`] (a body or the
+    /// a body whose joint points all coincide — the ground too, when all its pivots are
+    /// revolute), [`Error::UnknownIndex`] (a body or the
     /// input joint that does not exist, an input on a rolling pair),
-    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], and the solver's errors
+    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], invalid
+    /// [`SolverOptions`], and the solver's errors
     /// when the approximate pose does not assemble.
     pub fn build(&self) -> Result<PlanarLinkage> {
         PlanarLinkage::from_builder(self)
@@ -440,6 +480,7 @@ fn bad(item: String, value: f64, reason: &'static str) -> Error {
 
 impl PlanarLinkage {
     fn from_builder(bld: &PlanarBuilder) -> Result<Self> {
+        bld.options.validate()?;
         let n_bodies = bld.names.len();
         let topo = bld.topology();
         if topo.mobility() != 1 {
@@ -573,7 +614,10 @@ impl PlanarLinkage {
             });
         }
         // A moving body whose joint points all coincide has no defined angle (zero
-        // length), unless a prismatic or rolling pair fixes its angle.
+        // length), unless a prismatic or rolling pair fixes its angle. The same of the
+        // ground: if all its pivots are revolute and coincide (a four-bar's two ground
+        // pivots at one place), the moving bodies can only turn about that point as one
+        // rigid structure (F = 1 leaves them no relative motion) — a zero ground link.
         let mut scale_sum = 0.0;
         let mut scale_n = 0usize;
         let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); n_bodies];
@@ -598,10 +642,11 @@ impl PlanarLinkage {
                     }
                 }
             }
-            if body != 0 && list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
+            if list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
+                let what = if body == 0 { "pivots" } else { "joint points" };
                 return Err(bad(
                     format!(
-                        "body {body} ({}): all {} joint points coincide",
+                        "body {body} ({}): all {} {what} coincide",
                         bld.names[body],
                         list.len()
                     ),
@@ -1352,6 +1397,7 @@ impl Linkage for PlanarLinkage {
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         finite(|| "input θ".into(), theta)?;
+        self.options.validate()?;
         if config.bodies().len() != self.names.len() || config.coordinates().len() != self.n_q {
             return Err(Error::UnknownIndex {
                 kind: "body",
