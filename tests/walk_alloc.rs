@@ -4,48 +4,11 @@
 //! Allocations are made at each support change, where the new support linkage is built,
 //! and freed with the old one; none per integrator step or sample.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use linkdyn::quadruped::*;
 
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-/// Counts allocations and live bytes of the current thread (tests run on several threads).
-struct Counting;
-
-fn grow(bytes: isize) {
-    LIVE.with(|l| {
-        let now = l.get() + bytes;
-        l.set(now);
-        PEAK.with(|p| p.set(p.get().max(now)));
-    });
-}
-
-// SAFETY: forwards to the system allocator unchanged.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        grow(layout.size() as isize);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        grow(-(layout.size() as isize));
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        grow(new_size as isize - layout.size() as isize);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+#[path = "support/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::{allocations, live, peak, reset_peak};
 
 /// (peak live bytes above the start, allocations, samples, switches) of a streamed walk.
 fn measure(m: &Machine, duration: f64) -> (isize, usize, usize, usize) {
@@ -53,20 +16,15 @@ fn measure(m: &Machine, duration: f64) -> (isize, usize, usize, usize) {
         duration,
         ..Default::default()
     };
-    let start = LIVE.with(Cell::get);
-    PEAK.with(|p| p.set(start));
-    let before = ALLOCATIONS.with(Cell::get);
+    let start = live();
+    reset_peak();
+    let before = allocations();
     let mut seen = 0usize;
     let s = m.walk_with(&options, |_| seen += 1).unwrap();
-    let allocations = ALLOCATIONS.with(Cell::get) - before;
+    let allocations = allocations() - before;
     assert_eq!(seen, s.samples + s.switches);
-    assert_eq!(LIVE.with(Cell::get), start, "the walk leaks");
-    (
-        PEAK.with(Cell::get) - start,
-        allocations,
-        s.samples,
-        s.switches,
-    )
+    assert_eq!(live(), start, "the walk leaks");
+    (peak() - start, allocations, s.samples, s.switches)
 }
 
 #[test]
