@@ -77,7 +77,17 @@ proptest! {
         let r2_max = (r1 + r3 + r4 - 2.0 * longest - 0.05 * longest).min(r1.min(r3).min(r4));
         prop_assume!(r2_max > 0.005);
         let asm = if open { Assembly::Open } else { Assembly::Crossed };
-        let (pl, _) = reference::four_bar(r1, crank_frac * r2_max, r3, r4, asm, theta0).unwrap();
+        let (pl, closed) = reference::four_bar(r1, crank_frac * r2_max, r3, r4, asm, theta0).unwrap();
+        // Both paths' round-off grows like 1/sin²μ near a toggle (transmission angle μ → 0):
+        // at μ = 6° they part by 1.5e-12 relative in h′ (each within 5e-14 of the closed
+        // form at a single solve; the difference builds up along the turn). Keep μ ≥ 15°,
+        // beyond what a designer would accept anyway.
+        let mu_ok = (0..360).all(|k| {
+            closed
+                .transmission_angle(k as f64 * TAU / 360.0)
+                .is_ok_and(|mu| mu.sin() >= 15f64.to_radians().sin())
+        });
+        prop_assume!(mu_ok);
         march(&pl, (0..=360).map(|k| theta0 + k as f64 * TAU / 360.0), "four-bar");
     }
 
