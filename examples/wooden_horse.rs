@@ -418,6 +418,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         format!("{} {} {}", sa.walks, sb.walks, sc.walks),
         "A best"
     );
+    for (name, w) in [("A", &walk_a), ("B", &walk_b), ("C", &walk_c)] {
+        if let Ok(Walk {
+            stalled: Some(t), ..
+        }) = w
+        {
+            println!(
+                "{:<40} {:>12.4} {:>12}",
+                format!("type {name} stalls in double support at t (s)"),
+                t,
+                "rocks/stalls"
+            );
+        }
+    }
     println!(
         "{:<40} {:>12.3} {:>12}",
         "foot pull fraction (steady)", pull, "n/a"

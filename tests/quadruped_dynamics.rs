@@ -126,3 +126,63 @@ fn rerunning_the_calibration_finds_the_defaults() {
         "{c:?}"
     );
 }
+
+/// Type C lands both front feet together: the plastic impact would drive the old support
+/// foot into the ground, so both stay down, double support locks the machine and the impact
+/// takes all the kinetic energy; the drive can lift neither foot from there, and the walk
+/// ends with the stall time recorded (not a chatter of ever smaller impacts).
+#[test]
+fn type_c_stalls_in_double_support() {
+    let m = Machine::new(
+        LegDimensions::design_n(),
+        CrankArrangement::C,
+        MassAssumptions::default(),
+    )
+    .unwrap();
+    let w = m.walk(&WalkOptions::default()).unwrap();
+    let t = w.stalled.expect("type C stalls");
+    assert!(t > 0.0 && t < 1.0, "stalled at {t}");
+    let last = w.switches.last().unwrap();
+    assert_eq!(last.t, t);
+    assert_eq!(last.omega.1, 0.0);
+    // All the kinetic energy before the impact, ½ I_s θ̇⁻², is lost.
+    let from = m.linkage(last.from, last.theta, 0.0, 0.0).unwrap();
+    let eom = m
+        .eom(from.linkage.clone(), &WalkOptions::default())
+        .unwrap();
+    let i_s = eom
+        .inertia_terms(&from.linkage.solve_new(last.theta).unwrap())
+        .0;
+    let kinetic = 0.5 * i_s * last.omega.0 * last.omega.0;
+    assert!(kinetic > 0.0);
+    assert!(
+        (last.energy_lost - kinetic).abs() <= 1e-12 * kinetic,
+        "{} vs {kinetic}",
+        last.energy_lost
+    );
+    // Both feet of the switch are on the ground at the stall.
+    let sl = m.linkage(last.to, last.theta, last.foot_x, 0.0).unwrap();
+    let cfg = sl.linkage.solve_new(last.theta).unwrap();
+    for leg in [last.from, last.to] {
+        let foot = cfg
+            .body(linkdyn::quadruped::bodies::leg_link(leg.index(), 8))
+            .point(m.foot_local(leg));
+        assert!(
+            foot.position.y.abs() < 1e-9,
+            "{leg:?} at {}",
+            foot.position.y
+        );
+    }
+    // The walk stops there, and types A and B never stall.
+    assert!(w.samples.last().unwrap().t <= t + 1e-12);
+    for arr in [CrankArrangement::A, CrankArrangement::B] {
+        let m = Machine::new(LegDimensions::design_n(), arr, MassAssumptions::default()).unwrap();
+        let w = m
+            .walk(&WalkOptions {
+                duration: 2.0,
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!(w.stalled, None);
+    }
+}

@@ -158,6 +158,8 @@ pub struct Walk {
     pub loop_residual: f64,
     /// Integrator steps accepted.
     pub steps: usize,
+    /// When the machine stalled in double support, s (see [`WalkSummary::stalled`]).
+    pub stalled: Option<f64>,
 }
 
 /// What a streamed walk ([`Machine::walk_with`]) hands over, in time order.
@@ -186,6 +188,10 @@ pub struct WalkSummary {
     pub loop_residual: f64,
     /// Integrator steps accepted.
     pub steps: usize,
+    /// When the machine stalled, s: two feet landed together, the plastic impact brought
+    /// it to rest in double support and the drive could lift neither foot; the walk ends
+    /// there (`None`: it walked the whole duration).
+    pub stalled: Option<f64>,
 }
 
 impl WalkSummary {
@@ -226,6 +232,8 @@ struct WalkSystem<'m> {
     lost: f64,
     work: f64,
     others: [Leg; 3],
+    /// When the machine came to rest in double support with no foot able to lift, s.
+    stalled: Option<f64>,
 }
 
 fn others(support: Leg) -> [Leg; 3] {
@@ -287,10 +295,39 @@ impl OdeSystem for WalkSystem<'_> {
         let i_s = cross_inertia(masses, &before, &before);
         let i_j = cross_inertia(masses, &after, &after);
         let i_js = cross_inertia(masses, &before, &after);
-        let omega_after = match self.impact {
+        let mut omega_after = match self.impact {
             ImpactLaw::Plastic => y[1] * i_js / i_j,
             ImpactLaw::CrankSpeedContinuous => y[1],
         };
+        // Contact is unilateral: after the switch the old support foot must lift. When the
+        // plastic map would drive it into the ground instead (two feet landing together,
+        // as type C's front feet do), neither single support is admissible, both feet stay
+        // down, double support leaves no motion (F = 0) and the impact takes all the kinetic
+        // energy. From that rest the drive restarts the support under which the other foot
+        // lifts; if neither does, the machine has stalled and the walk ends there.
+        let (mut to, mut after, mut sl) = (to, after, sl);
+        if matches!(self.impact, ImpactLaw::Plastic)
+            && self.foot(&after, from).h.y * omega_after < 0.0
+        {
+            omega_after = 0.0;
+            let a_from = self.eom.terms_at(t, 0.0, &before)?.acceleration;
+            let current = std::mem::replace(self.eom.linkage_mut(), sl.clone());
+            let a_to = self.eom.terms_at(t, 0.0, &after);
+            *self.eom.linkage_mut() = current;
+            let old_lifts = self.foot(&after, from).h.y * a_to?.acceleration > 0.0;
+            let new_lifts = self.foot(&before, to).h.y * a_from > 0.0;
+            if !old_lifts {
+                if new_lifts {
+                    // The old support keeps the load: recorded as a "switch" from → from.
+                    to = from;
+                    after = before.clone();
+                    sl = self.eom.linkage().clone();
+                } else {
+                    self.stalled = Some(t);
+                }
+            }
+        }
+        let i_j = if to == from { i_s } else { i_j };
         let lost = 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after;
         let speed = |c: &Configuration, w: f64| c.body(bodies::FRAME).origin_h.x * w;
         // Drive work up to the switch, then a fresh phase.
@@ -324,6 +361,9 @@ impl OdeSystem for WalkSystem<'_> {
         self.cfg = after;
         self.support = to;
         self.others = others(to);
+        if self.stalled.is_some() {
+            return Ok(EventAction::Stop);
+        }
         Ok(EventAction::Reset([y[0], omega_after]))
     }
 }
@@ -514,6 +554,7 @@ impl Machine {
             energy_balance_error: summary.energy_balance_error,
             loop_residual: summary.loop_residual,
             steps: summary.steps,
+            stalled: summary.stalled,
         })
     }
 
@@ -570,6 +611,7 @@ impl Machine {
             lost: 0.0,
             work: 0.0,
             others: others(support),
+            stalled: None,
         };
         // The samples are made on a second copy of the model, as the integrator's copy
         // is busy; a fresh clone of each support linkage, so every sample is solved alike.
@@ -594,6 +636,7 @@ impl Machine {
                 drive_work: 0.0,
                 loop_residual: 0.0,
                 steps: 0,
+                stalled: None,
             },
             error: None,
             pending: None,
@@ -643,6 +686,7 @@ impl Machine {
             sink(WalkRecord::Switch(&s));
         }
         maker.summary.steps = outcome.stats.accepted;
+        maker.summary.stalled = sys.stalled;
         Ok(maker.summary)
     }
 
