@@ -11,7 +11,11 @@
 //! | [`slider_crank`] | 4 | 1 | [`SliderCrank`] |
 //! | [`watt_six_bar`] | 6 | 2 | — |
 //! | [`stephenson_six_bar`] | 6 | 2 | — |
-//! | [`jansen_leg`] | 8 | 3 | — |
+//! | [`jansen_leg`] | 8 | 3 | [`JansenDimensions::pose`] |
+//!
+//! The Jansen-type leg is also a building block: [`add_jansen_leg`] adds one (as given or
+//! mirrored, with a crank phase) to any [`PlanarBuilder`] on a given frame and crank; the
+//! `quadruped` model builds its four legs with it.
 //!
 //! # Example
 //! ```
@@ -323,6 +327,265 @@ impl Default for JansenDimensions {
     }
 }
 
+impl JansenDimensions {
+    /// Checks every length is finite and positive and both angles finite.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the symbol (`"Jansen leg r8"`) and its value.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::reference::JansenDimensions;
+    /// let bad = JansenDimensions { r8: -0.01, ..Default::default() };
+    /// assert!(bad.validate().is_err() && JansenDimensions::default().validate().is_ok());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("r1", self.r1),
+            ("r2", self.r2),
+            ("r3", self.r3),
+            ("r4", self.r4),
+            ("r5", self.r5),
+            ("r6", self.r6),
+            ("r7", self.r7),
+            ("r8", self.r8),
+            ("r9", self.r9),
+            ("r10", self.r10),
+        ] {
+            positive(|| format!("Jansen leg {name}"), v)?;
+        }
+        finite(|| "Jansen leg α".into(), self.alpha)?;
+        finite(|| "Jansen leg β".into(), self.beta)?;
+        Ok(())
+    }
+
+    /// Joint f in the frame of ternary link 4 (origin D, x axis along D→c), m.
+    pub fn f_local(&self, mirror: LegMirror) -> Vec2 {
+        rotate(-mirror.sign() * self.alpha, Vec2::new(self.r7, 0.0))
+    }
+
+    /// The foot in the frame of ternary link 8 (origin e, x axis along e→g), m.
+    pub fn foot_local(&self, mirror: LegMirror) -> Vec2 {
+        rotate(-mirror.sign() * self.beta, Vec2::new(self.r10, 0.0))
+    }
+
+    /// Closed-form joint positions (frame coordinates, m) with the crank pin at angle
+    /// `pin_angle` (rad, from the frame's x axis, counter-clockwise).
+    ///
+    /// c lies on the left of b → D (above AD at θ = 0), e on the right (below), and g on the
+    /// side of the line f–e away from D: the parallelogram branch g = f + e − D of the
+    /// rhombus D-f-g-e (the other root folds it onto D). A mirrored leg is the as-given leg
+    /// solved at π − `pin_angle` and reflected x → −x.
+    ///
+    /// # Errors
+    /// [`Error::ClosureFailed`] (with θ = `pin_angle`) where a dyad cannot assemble.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::reference::{JansenDimensions, LegMirror};
+    /// let p = JansenDimensions::default().pose(LegMirror::AsGiven, 0.0)?;
+    /// assert!((p.foot.x - 0.016797).abs() < 1e-6 && (p.foot.y + 0.053618).abs() < 1e-6);
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn pose(&self, mirror: LegMirror, pin_angle: f64) -> Result<JansenPose> {
+        let m = mirror.sign();
+        let th = match mirror {
+            LegMirror::AsGiven => pin_angle,
+            LegMirror::Mirrored => std::f64::consts::PI - pin_angle,
+        };
+        let b = Vec2::new(th.cos(), th.sin()) * self.r2;
+        let d = Vec2::new(self.r1, 0.0);
+        let c = dyad(b, self.r3, d, self.r4, Assembly::Open, pin_angle)?;
+        let e = dyad(b, self.r5, d, self.r6, Assembly::Crossed, pin_angle)?;
+        let f = d + rotate(-self.alpha, (c - d) / self.r4) * self.r7;
+        let g1 = dyad(f, self.r8, e, self.r9, Assembly::Open, pin_angle)?;
+        let g2 = dyad(f, self.r8, e, self.r9, Assembly::Crossed, pin_angle)?;
+        let g = if (g1 - d).norm() >= (g2 - d).norm() {
+            g1
+        } else {
+            g2
+        };
+        let foot = e + rotate(-self.beta, (g - e) / (g - e).norm()) * self.r10;
+        let mir = |v: Vec2| Vec2::new(m * v.x, v.y);
+        Ok(JansenPose {
+            b: mir(b),
+            c: mir(c),
+            d: mir(d),
+            e: mir(e),
+            f: mir(f),
+            g: mir(g),
+            foot: mir(foot),
+        })
+    }
+}
+
+/// A Jansen-type leg as given (hip pivot D ahead of the crank axis, at (r1, 0)) or its
+/// mirror image x → −x (D at (−r1, 0)), driven by the same crank.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegMirror {
+    /// As the dimensions give it.
+    AsGiven,
+    /// Reflected about the frame's y axis: P_mirrored(θ) = diag(−1, 1)·P(π − θ).
+    Mirrored,
+}
+
+impl LegMirror {
+    /// +1 as given, −1 mirrored (the sign of x).
+    pub fn sign(self) -> f64 {
+        match self {
+            LegMirror::AsGiven => 1.0,
+            LegMirror::Mirrored => -1.0,
+        }
+    }
+}
+
+/// Joint positions of a Jansen-type leg in its frame (crank axis A at the origin), m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JansenPose {
+    /// Crank pin b.
+    pub b: Vec2,
+    /// Joint c (links 3–4).
+    pub c: Vec2,
+    /// Hip pivot D on the frame.
+    pub d: Vec2,
+    /// Joint e (links 5–6–8).
+    pub e: Vec2,
+    /// Joint f (links 4–7).
+    pub f: Vec2,
+    /// Joint g (links 7–8).
+    pub g: Vec2,
+    /// The foot, vertex of link 8.
+    pub foot: Vec2,
+}
+
+/// Where a Jansen-type leg is attached in a [`PlanarBuilder`]: the body carrying the crank
+/// axis A and the hip pivot D, the crank, the leg's side and its crank phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegMount<'a> {
+    /// The body carrying A (at its origin) and D (at (±r1, 0) in its frame).
+    pub frame: BodyId,
+    /// The crank, jointed to `frame` at A by the caller; its x axis is the crank angle.
+    pub crank: BodyId,
+    /// As given or mirrored x → −x.
+    pub mirror: LegMirror,
+    /// Angle of this leg's crank pin on the crank, rad (the pin is at r2·(cos, sin) of it).
+    pub crank_phase: f64,
+    /// Angle of `frame` in the reference pose, rad (added to the starting guesses).
+    pub frame_angle: f64,
+    /// Prefix of the six bodies' names, e.g. `"LF "`; may be empty.
+    pub label: &'a str,
+}
+
+/// The bodies and points of one Jansen-type leg added by [`add_jansen_leg`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JansenLegLinks {
+    /// Link ids 3 … 8 in DESIGN §4's numbering (`links[0]` is link 3).
+    pub links: [BodyId; 6],
+    /// Crank pin b (on the crank).
+    pub b: BodyPoint,
+    /// Joint c (on link 4).
+    pub c: BodyPoint,
+    /// Hip pivot D (on link 4).
+    pub d: BodyPoint,
+    /// Joint e (on link 8).
+    pub e: BodyPoint,
+    /// Joint f (on link 4).
+    pub f: BodyPoint,
+    /// Joint g (on link 8).
+    pub g: BodyPoint,
+    /// The foot, vertex of ternary link 8.
+    pub foot: BodyPoint,
+}
+
+/// Adds one Jansen-type leg to `builder` on the given frame and crank: its six moving
+/// links 3 … 8 (in that order) and the joints b (crank pin, 2 pairs), c, d (hip, 2 pairs),
+/// e (2 pairs), f and g (9 pairs). The crank and its bearing a (the leg's 10th pair) are
+/// the caller's, so several legs can share one crank.
+///
+/// The starting guesses are the closed-form [`JansenDimensions::pose`] at pin angle
+/// θ + `crank_phase`, so the branch is the one [`JansenDimensions::pose`] names.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for a bad dimension or a non-finite θ, phase or frame
+/// angle; [`Error::ClosureFailed`] when the leg does not assemble at θ. On an error the
+/// builder is left unchanged.
+///
+/// # Example
+/// Two mirrored legs on one crank, 180° apart:
+/// ```
+/// use linkdyn::linkage::{BodyId, PlanarBuilder};
+/// use linkdyn::reference::{add_jansen_leg, JansenDimensions, LegMirror, LegMount};
+/// use linkdyn::{Linkage, Vec2};
+/// let dims = JansenDimensions::default();
+/// let mut b = PlanarBuilder::new();
+/// let crank = b.body("crank", 0.0);
+/// let a = b.revolute(BodyId::GROUND, Vec2::zeros(), crank, Vec2::zeros());
+/// let mut mount = LegMount {
+///     frame: BodyId::GROUND, crank, mirror: LegMirror::AsGiven,
+///     crank_phase: 0.0, frame_angle: 0.0, label: "front ",
+/// };
+/// let front = add_jansen_leg(&mut b, &dims, &mount, 0.0)?;
+/// mount.mirror = LegMirror::Mirrored;
+/// mount.crank_phase = std::f64::consts::PI;
+/// mount.label = "rear ";
+/// let rear = add_jansen_leg(&mut b, &dims, &mount, 0.0)?;
+/// b.input(a, 0.0);
+/// let linkage = b.build()?;
+/// assert_eq!(linkage.topology().mobility(), 1);
+/// let cfg = linkage.solve_new(-1.0)?;
+/// assert!(front.foot.kinematics(&cfg).position.x > 0.0);
+/// assert!(rear.foot.kinematics(&cfg).position.x < 0.0);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+pub fn add_jansen_leg(
+    builder: &mut PlanarBuilder,
+    dims: &JansenDimensions,
+    mount: &LegMount<'_>,
+    theta: f64,
+) -> Result<JansenLegLinks> {
+    dims.validate()?;
+    finite(|| "Jansen leg θ".into(), theta)?;
+    finite(|| "Jansen leg crank phase".into(), mount.crank_phase)?;
+    finite(|| "Jansen leg frame angle".into(), mount.frame_angle)?;
+    let lp = dims.pose(mount.mirror, theta + mount.crank_phase)?;
+    let psi = mount.frame_angle;
+    let ang = |v: Vec2| v.y.atan2(v.x) + psi;
+    let label = mount.label;
+    let b = builder;
+    let l3 = b.body(&format!("{label}3 coupler b-c"), ang(lp.c - lp.b));
+    let l4 = b.body(&format!("{label}4 ternary D-c-f"), ang(lp.c - lp.d));
+    let l5 = b.body(&format!("{label}5 coupler b-e"), ang(lp.e - lp.b));
+    let l6 = b.body(&format!("{label}6 rocker D-e"), ang(lp.e - lp.d));
+    let l7 = b.body(&format!("{label}7 link f-g"), ang(lp.g - lp.f));
+    let l8 = b.body(&format!("{label}8 ternary e-g-foot"), ang(lp.g - lp.e));
+    let o = Vec2::zeros();
+    let x = |r: f64| Vec2::new(r, 0.0);
+    let phase = mount.crank_phase;
+    let pin = Vec2::new(phase.cos(), phase.sin()) * dims.r2;
+    let f_local = dims.f_local(mount.mirror);
+    b.multiple_revolute(&[(mount.crank, pin), (l3, o), (l5, o)]);
+    b.revolute(l3, x(dims.r3), l4, x(dims.r4));
+    b.multiple_revolute(&[
+        (mount.frame, x(mount.mirror.sign() * dims.r1)),
+        (l4, o),
+        (l6, o),
+    ]);
+    b.multiple_revolute(&[(l5, x(dims.r5)), (l6, x(dims.r6)), (l8, o)]);
+    b.revolute(l4, f_local, l7, o);
+    b.revolute(l7, x(dims.r8), l8, x(dims.r9));
+    let bp = |body, local| BodyPoint { body, local };
+    Ok(JansenLegLinks {
+        links: [l3, l4, l5, l6, l7, l8],
+        b: bp(mount.crank, pin),
+        c: bp(l4, x(dims.r4)),
+        d: bp(l4, o),
+        e: bp(l8, o),
+        f: bp(l4, f_local),
+        g: bp(l8, x(dims.r9)),
+        foot: bp(l8, dims.foot_local(mount.mirror)),
+    })
+}
+
 /// A Jansen-type eight-bar leg and the points of interest.
 ///
 /// Links (DESIGN §4): 1 frame (the ground body), 2 crank, 3 coupler b–c, 4 ternary
@@ -351,12 +614,9 @@ pub struct JansenLeg {
     pub foot: BodyPoint,
 }
 
-/// The Jansen-type eight-bar leg with dimensions `dims`, its reference pose solved at crank
-/// angle `theta0` (rad, from the frame's x axis).
-///
-/// Frame coordinates: crank axis A at the origin, D = (r1, 0); c on the left of b → D
-/// (above AD at θ = 0), e on the right (below), and the parallelogram branch
-/// g = f + e − D of the rhombus D-f-g-e.
+/// The Jansen-type eight-bar leg with dimensions `dims` on the ground, its reference pose
+/// solved at crank angle `theta0` (rad, from the frame's x axis): the crank on a bearing at
+/// A = (0, 0) and one leg as given, added by [`add_jansen_leg`].
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for a non-finite or non-positive dimension or a non-finite
@@ -372,72 +632,33 @@ pub struct JansenLeg {
 /// # Ok::<(), linkdyn::Error>(())
 /// ```
 pub fn jansen_leg(dims: &JansenDimensions, theta0: f64) -> Result<JansenLeg> {
-    let dm = dims;
-    for (name, v) in [
-        ("r1", dm.r1),
-        ("r2", dm.r2),
-        ("r3", dm.r3),
-        ("r4", dm.r4),
-        ("r5", dm.r5),
-        ("r6", dm.r6),
-        ("r7", dm.r7),
-        ("r8", dm.r8),
-        ("r9", dm.r9),
-        ("r10", dm.r10),
-    ] {
-        positive(|| format!("Jansen leg {name}"), v)?;
-    }
-    finite(|| "Jansen leg α".into(), dm.alpha)?;
-    finite(|| "Jansen leg β".into(), dm.beta)?;
+    dims.validate()?;
     finite(|| "Jansen leg θ0".into(), theta0)?;
-    let d = Vec2::new(dm.r1, 0.0);
-    let pin = rotate(theta0, Vec2::new(dm.r2, 0.0));
-    let c = dyad(pin, dm.r3, d, dm.r4, Assembly::Open, theta0)?;
-    let e = dyad(pin, dm.r5, d, dm.r6, Assembly::Crossed, theta0)?;
-    let f_local = rotate(-dm.alpha, Vec2::new(dm.r7, 0.0));
-    let foot_local = rotate(-dm.beta, Vec2::new(dm.r10, 0.0));
-    let phi4 = angle_of(c - d);
-    let f = d + rotate(phi4, f_local);
-    let g = dyad(f, dm.r8, e, dm.r9, Assembly::Open, theta0)?;
-    // Pin the parallelogram root (the other root folds the rhombus): g = f + e − D when the
-    // rhombus sides are equal; otherwise the dyad root on the same side as that point.
-    let para = f + e - d;
-    let g_other = dyad(f, dm.r8, e, dm.r9, Assembly::Crossed, theta0)?;
-    let g = if (g - para).norm() <= (g_other - para).norm() {
-        g
-    } else {
-        g_other
-    };
     let mut b = PlanarBuilder::new();
-    let l2 = b.body("2 crank", theta0);
-    let l3 = b.body("3 coupler b-c", angle_of(c - pin));
-    let l4 = b.body("4 ternary D-c-f", phi4);
-    let l5 = b.body("5 coupler b-e", angle_of(e - pin));
-    let l6 = b.body("6 rocker D-e", angle_of(e - d));
-    let l7 = b.body("7 link f-g", angle_of(g - f));
-    let l8 = b.body("8 ternary e-g-foot", angle_of(g - e));
     let gr = BodyId::GROUND;
-    let o = Vec2::zeros();
-    let x = |r: f64| Vec2::new(r, 0.0);
-    let a = b.revolute(gr, o, l2, o);
-    b.multiple_revolute(&[(l2, x(dm.r2)), (l3, o), (l5, o)]);
-    b.revolute(l3, x(dm.r3), l4, x(dm.r4));
-    b.multiple_revolute(&[(gr, d), (l4, o), (l6, o)]);
-    b.multiple_revolute(&[(l5, x(dm.r5)), (l6, x(dm.r6)), (l8, o)]);
-    b.revolute(l4, f_local, l7, o);
-    b.revolute(l7, x(dm.r8), l8, x(dm.r9));
+    let crank = b.body("2 crank", theta0);
+    let a = b.revolute(gr, Vec2::zeros(), crank, Vec2::zeros());
+    let mount = LegMount {
+        frame: gr,
+        crank,
+        mirror: LegMirror::AsGiven,
+        crank_phase: 0.0,
+        frame_angle: 0.0,
+        label: "",
+    };
+    let leg = add_jansen_leg(&mut b, dims, &mount, theta0)?;
     b.input(a, theta0);
-    let bp = |body, local| BodyPoint { body, local };
+    let [l3, l4, l5, l6, l7, l8] = leg.links;
     Ok(JansenLeg {
         linkage: b.build()?,
-        links: [l2, l3, l4, l5, l6, l7, l8],
-        b: bp(l2, x(dm.r2)),
-        c: bp(l4, x(dm.r4)),
-        d: bp(l4, o),
-        e: bp(l8, o),
-        f: bp(l4, f_local),
-        g: bp(l8, x(dm.r9)),
-        foot: bp(l8, foot_local),
+        links: [crank, l3, l4, l5, l6, l7, l8],
+        b: leg.b,
+        c: leg.c,
+        d: leg.d,
+        e: leg.e,
+        f: leg.f,
+        g: leg.g,
+        foot: leg.foot,
     })
 }
 

@@ -1,7 +1,12 @@
 //! Leg dimensions (Table 1 of the paper) and the leg's closed-form positions in the frame.
+//!
+//! The leg itself is the crate's generic Jansen-type eight-bar
+//! ([`crate::reference::JansenDimensions`]); this module adds the wheel and the front/rear
+//! naming of the quadruped.
 
-use crate::error::{finite, positive, Error};
-use crate::math::{perp, rotate, Vec2};
+use crate::error::positive;
+use crate::math::Vec2;
+use crate::reference::{JansenDimensions, JansenPose, LegMirror};
 use crate::Result;
 
 /// Dimensions of the eight-bar leg and the wheel, by the symbols of the paper's Table 1
@@ -41,53 +46,91 @@ pub struct LegDimensions {
 }
 
 impl LegDimensions {
-    /// Design N of the paper (Table 1), as reconstructed in the project's design notes.
+    /// Design N of the paper (Table 1), as reconstructed in DESIGN §4: the leg of
+    /// [`JansenDimensions::default`] with a wheel of radius 34 mm whose axle is at
+    /// W = (−120, −34) mm.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::quadruped::LegDimensions;
+    /// let d = LegDimensions::design_n();
+    /// assert!((d.r2 - 0.009).abs() < 1e-15 && (d.r11 - 0.034).abs() < 1e-15);
+    /// ```
     pub fn design_n() -> Self {
         let mm = 1e-3;
+        Self::with_wheel(
+            &JansenDimensions::default(),
+            34.0 * mm,
+            120.0 * mm,
+            34.0 * mm,
+        )
+    }
+
+    /// The leg `leg` with a wheel of radius `r11` (m) whose axle is `r12` (m) behind and
+    /// `r13` (m) below the crank axis A.
+    pub fn with_wheel(leg: &JansenDimensions, r11: f64, r12: f64, r13: f64) -> Self {
+        let JansenDimensions {
+            r1,
+            r2,
+            r3,
+            r4,
+            r5,
+            r6,
+            r7,
+            alpha,
+            r8,
+            r9,
+            r10,
+            beta,
+        } = *leg;
         Self {
-            r1: 27.5 * mm,
-            r2: 9.0 * mm,
-            r3: 40.0 * mm,
-            r4: 25.0 * mm,
-            r5: 40.0 * mm,
-            r6: 25.0 * mm,
-            r7: 25.0 * mm,
-            r8: 25.0 * mm,
-            r9: 25.0 * mm,
-            r10: 45.0 * mm,
-            r11: 34.0 * mm,
-            r12: 120.0 * mm,
-            r13: 34.0 * mm,
-            alpha: 85f64.to_radians(),
-            beta: 90f64.to_radians(),
+            r1,
+            r2,
+            r3,
+            r4,
+            r5,
+            r6,
+            r7,
+            r8,
+            r9,
+            r10,
+            r11,
+            r12,
+            r13,
+            alpha,
+            beta,
+        }
+    }
+
+    /// The eight-bar leg alone (r1 … r10, α, β), the generic mechanism the machine's legs
+    /// are built from.
+    pub fn leg(&self) -> JansenDimensions {
+        JansenDimensions {
+            r1: self.r1,
+            r2: self.r2,
+            r3: self.r3,
+            r4: self.r4,
+            r5: self.r5,
+            r6: self.r6,
+            r7: self.r7,
+            alpha: self.alpha,
+            r8: self.r8,
+            r9: self.r9,
+            r10: self.r10,
+            beta: self.beta,
         }
     }
 
     /// Checks every length is finite and positive and the angles finite.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the symbol.
+    /// [`crate::Error::InvalidParameter`] naming the symbol (`"Jansen leg r8"`,
+    /// `"wheel dimension r11"`) and its value.
     pub fn validate(&self) -> Result<()> {
-        let l = [
-            ("r1", self.r1),
-            ("r2", self.r2),
-            ("r3", self.r3),
-            ("r4", self.r4),
-            ("r5", self.r5),
-            ("r6", self.r6),
-            ("r7", self.r7),
-            ("r8", self.r8),
-            ("r9", self.r9),
-            ("r10", self.r10),
-            ("r11", self.r11),
-            ("r12", self.r12),
-            ("r13", self.r13),
-        ];
-        for (name, v) in l {
-            positive(|| format!("leg dimension {name}"), v)?;
+        self.leg().validate()?;
+        for (name, v) in [("r11", self.r11), ("r12", self.r12), ("r13", self.r13)] {
+            positive(|| format!("wheel dimension {name}"), v)?;
         }
-        finite(|| "leg dimension alpha".into(), self.alpha)?;
-        finite(|| "leg dimension beta".into(), self.beta)?;
         Ok(())
     }
 
@@ -109,94 +152,39 @@ pub enum LegSide {
 impl LegSide {
     /// +1 for front, −1 for rear (the x mirror).
     pub fn mirror(self) -> f64 {
-        match self {
-            LegSide::Front => 1.0,
-            LegSide::Rear => -1.0,
+        LegMirror::from(self).sign()
+    }
+}
+
+/// Joint positions of one leg in the frame (m): the generic leg's [`JansenPose`].
+pub type LegPose = JansenPose;
+
+impl From<LegSide> for LegMirror {
+    fn from(side: LegSide) -> Self {
+        match side {
+            LegSide::Front => LegMirror::AsGiven,
+            LegSide::Rear => LegMirror::Mirrored,
         }
     }
-}
-
-/// Joint positions of one leg in the frame (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LegPose {
-    /// Crank pin.
-    pub b: Vec2,
-    /// Joint c (link 3–4).
-    pub c: Vec2,
-    /// Rocker pivot D on the frame.
-    pub d: Vec2,
-    /// Joint e (links 5–6–8).
-    pub e: Vec2,
-    /// Joint f (link 4–7).
-    pub f: Vec2,
-    /// Joint g (link 7–8).
-    pub g: Vec2,
-    /// Foot (vertex of link 8).
-    pub foot: Vec2,
-}
-
-fn circles(p: Vec2, rp: f64, q: Vec2, rq: f64, left: bool, crank_angle: f64) -> Result<Vec2> {
-    let e = q - p;
-    let d = e.norm();
-    let a = (rp * rp - rq * rq + d * d) / (2.0 * d);
-    let h2 = rp * rp - a * a;
-    if !(h2 >= 0.0) || d == 0.0 {
-        return Err(Error::ClosureFailed {
-            theta: crank_angle,
-            loop_index: 0,
-            residual: if h2.is_finite() {
-                (-h2).max(0.0).sqrt()
-            } else {
-                f64::INFINITY
-            },
-            iterations: 0,
-        });
-    }
-    let u = e / d;
-    let s = if left { 1.0 } else { -1.0 };
-    Ok(p + u * a + perp(u) * (s * h2.sqrt()))
 }
 
 impl LegDimensions {
     /// Closed-form joint positions of a leg (frame coordinates, m) with its crank pin at
     /// absolute crank angle `pin_angle` (rad, relative to the frame): c above AD, e below,
-    /// the rhombus D-f-g-e on its parallelogram branch g = f + e − D.
+    /// the rhombus D-f-g-e on its parallelogram branch g = f + e − D
+    /// ([`JansenDimensions::pose`]; a rear leg is the mirrored one).
     ///
     /// # Errors
-    /// [`Error::ClosureFailed`] where a crank-rocker cannot assemble.
+    /// [`crate::Error::ClosureFailed`] where a crank-rocker cannot assemble.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::quadruped::{LegDimensions, LegSide};
+    /// let p = LegDimensions::design_n().leg_pose(LegSide::Rear, 0.0)?;
+    /// assert!((p.foot.x + 0.035228).abs() < 1e-6 && (p.foot.y + 0.067710).abs() < 1e-6);
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
     pub fn leg_pose(&self, side: LegSide, pin_angle: f64) -> Result<LegPose> {
-        let m = side.mirror();
-        // Solve the front leg at the mirrored pin angle, then mirror back.
-        let th = if m > 0.0 {
-            pin_angle
-        } else {
-            std::f64::consts::PI - pin_angle
-        };
-        let b = Vec2::new(th.cos(), th.sin()) * self.r2;
-        let d = Vec2::new(self.r1, 0.0);
-        // c: left of b→D (above AD); e: right of b→D (below).
-        let c = circles(b, self.r3, d, self.r4, true, pin_angle)?;
-        let e = circles(b, self.r5, d, self.r6, false, pin_angle)?;
-        let f = d + rotate(-self.alpha, (c - d) / self.r4) * self.r7;
-        // The rhombus D-f-g-e: of the two roots of |g − f| = r8, |g − e| = r9 take the one
-        // away from D (for a rhombus, the parallelogram root g = f + e − D).
-        let g1 = circles(f, self.r8, e, self.r9, true, pin_angle)?;
-        let g2 = circles(f, self.r8, e, self.r9, false, pin_angle)?;
-        let g = if (g1 - d).norm() >= (g2 - d).norm() {
-            g1
-        } else {
-            g2
-        };
-        let foot = e + rotate(-self.beta, (g - e) / (g - e).norm()) * self.r10;
-        let mir = |v: Vec2| Vec2::new(m * v.x, v.y);
-        Ok(LegPose {
-            b: mir(b),
-            c: mir(c),
-            d: mir(d),
-            e: mir(e),
-            f: mir(f),
-            g: mir(g),
-            foot: mir(foot),
-        })
+        self.leg().pose(side.into(), pin_angle)
     }
 }

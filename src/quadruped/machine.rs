@@ -5,6 +5,7 @@ use crate::error::{finite, non_negative, positive, Error};
 use crate::linkage::{BodyId, JointId, PlanarBuilder, PlanarLinkage, Topology};
 use crate::math::{rotate, Vec2};
 use crate::quadruped::geometry::{LegDimensions, LegPose, LegSide};
+use crate::reference::{add_jansen_leg, LegMount};
 use crate::Result;
 use std::f64::consts::PI;
 
@@ -329,10 +330,9 @@ impl Machine {
         };
         for leg in Leg::ALL {
             let k = leg.index();
-            let mir = leg.side().mirror();
             let x = |l: f64| Vec2::new(l, 0.0);
-            let f_local = rotate(-mir * d.alpha, x(d.r7));
-            let foot_local = rotate(-mir * d.beta, x(d.r10));
+            let f_local = d.leg().f_local(leg.side().into());
+            let foot_local = self.foot_local(leg);
             out[bodies::leg_link(k, 3)] = bar(Vec2::zeros(), x(d.r3));
             out[bodies::leg_link(k, 4)] = MassProperties::combine(&[
                 bar(Vec2::zeros(), x(d.r4)),
@@ -351,10 +351,7 @@ impl Machine {
 
     /// Local coordinates of leg `leg`'s foot on its link 8, m.
     pub fn foot_local(&self, leg: Leg) -> Vec2 {
-        rotate(
-            -leg.side().mirror() * self.dims.beta,
-            Vec2::new(self.dims.r10, 0.0),
-        )
+        self.dims.leg().foot_local(leg.side().into())
     }
 
     /// The topology of the whole machine: 28 links, 39 revolute pairs and 1 rolling pair.
@@ -406,32 +403,22 @@ impl Machine {
             d.r11,
             centre.x + d.r11 * wheel_angle,
         );
-        let ang = |v: Vec2| v.y.atan2(v.x) + psi;
-        let x = |l: f64| Vec2::new(l, 0.0);
+        let leg_dims = d.leg();
         let mut foot_joint = None;
         for leg in Leg::ALL {
-            let lp = self.leg_pose(leg, theta)?;
-            let mir = leg.side().mirror();
-            let l3 = b.body(&format!("{} link 3", leg.abbreviation()), ang(lp.c - lp.b));
-            let l4 = b.body(&format!("{} link 4", leg.abbreviation()), ang(lp.c - lp.d));
-            let l5 = b.body(&format!("{} link 5", leg.abbreviation()), ang(lp.e - lp.b));
-            let l6 = b.body(&format!("{} link 6", leg.abbreviation()), ang(lp.e - lp.d));
-            let l7 = b.body(&format!("{} link 7", leg.abbreviation()), ang(lp.g - lp.f));
-            let l8 = b.body(&format!("{} link 8", leg.abbreviation()), ang(lp.g - lp.e));
-            let phase = self.arrangement.phases()[leg.index()];
-            let pin = Vec2::new(phase.cos(), phase.sin()) * d.r2;
-            b.multiple_revolute(&[(crank, pin), (l3, Vec2::zeros()), (l5, Vec2::zeros())]);
-            b.revolute(l3, x(d.r3), l4, x(d.r4));
-            b.multiple_revolute(&[
-                (frame, x(mir * d.r1)),
-                (l4, Vec2::zeros()),
-                (l6, Vec2::zeros()),
-            ]);
-            b.multiple_revolute(&[(l5, x(d.r5)), (l6, x(d.r6)), (l8, Vec2::zeros())]);
-            b.revolute(l4, rotate(-mir * d.alpha, x(d.r7)), l7, Vec2::zeros());
-            b.revolute(l7, x(d.r8), l8, x(d.r9));
+            let label = format!("{} ", leg.abbreviation());
+            let mount = LegMount {
+                frame,
+                crank,
+                mirror: leg.side().into(),
+                crank_phase: self.arrangement.phases()[leg.index()],
+                frame_angle: psi,
+                label: &label,
+            };
+            let links = add_jansen_leg(&mut b, &leg_dims, &mount, theta)?;
             if leg == support {
-                foot_joint = Some(b.revolute(g, Vec2::new(foot_x, 0.0), l8, self.foot_local(leg)));
+                foot_joint =
+                    Some(b.revolute(g, Vec2::new(foot_x, 0.0), links.foot.body, links.foot.local));
             }
         }
         b.input(input, theta);
