@@ -1,10 +1,14 @@
 //! The kinematic gait: walking by geometry alone (no dynamics), for the paper's
 //! kinematic figures and for design sweeps.
 
+use crate::error::{finite, non_negative, positive, Error};
 use crate::math::Vec2;
 use crate::quadruped::{Leg, Machine};
 use crate::Result;
 use std::f64::consts::PI;
+
+/// Most steps one gait may take.
+const MAX_STEPS: f64 = 1e7;
 
 /// A support change found by geometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,13 +49,35 @@ pub struct Gait {
     pub switches: Vec<GaitSwitch>,
 }
 
-/// Walks `turns` crank turns forward (θ decreasing from `theta0`) in steps of `step` rad,
-/// switching support whenever a swinging foot reaches the ground (located by bisection
-/// to 1e-12 rad).
+/// Walks `turns` crank turns forward (θ decreasing from `theta0`, rad) in steps of `step`
+/// rad, switching support whenever a swinging foot reaches the ground (located by
+/// bisection to 1e-12 rad, or to the spacing of f64 at θ where that is coarser).
 ///
 /// # Errors
-/// The geometry's errors where a leg cannot assemble.
+/// [`crate::Error::InvalidParameter`] for a non-finite `theta0`, `turns` that are negative
+/// or not finite, a `step` that is not finite and positive, or more than 10⁷ steps; the
+/// geometry's errors where a leg cannot assemble.
+///
+/// # Example
+/// ```
+/// use linkdyn::quadruped::{kinematic_gait, CrankArrangement, LegDimensions, Machine, MassAssumptions};
+/// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
+/// let gait = kinematic_gait(&m, 0.0, 1.0, 1f64.to_radians())?;
+/// assert_eq!(gait.switches.len(), 4); // LF → LR → RF → RR → LF in one crank turn
+/// assert!(kinematic_gait(&m, 0.0, 1.0, 0.0).is_err());
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
 pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> Result<Gait> {
+    finite(|| "kinematic gait: θ0".into(), theta0)?;
+    non_negative(|| "kinematic gait: turns".into(), turns)?;
+    positive(|| "kinematic gait: step".into(), step)?;
+    if turns * 2.0 * PI / step > MAX_STEPS {
+        return Err(Error::InvalidParameter {
+            item: "kinematic gait: step".into(),
+            value: step,
+            reason: "takes more than 10⁷ steps over the turns; raise the step",
+        });
+    }
     let mut support = machine.support_leg(theta0)?;
     let pose0 = machine.frame_pose(support, theta0, 0.0)?;
     let start_foot = pose0.world(machine.leg_pose(support, theta0)?.foot).x;
@@ -96,6 +122,9 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
                 let (mut a, mut b) = (th, next_th);
                 while (a - b).abs() > 1e-12 {
                     let m = 0.5 * (a + b);
+                    if m == a || m == b {
+                        break;
+                    }
                     if height(support, foot_x, m, leg)? > 0.0 {
                         a = m;
                     } else {
