@@ -158,8 +158,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("wheel_drive.csv", &walk_wheel),
         ("downhill_4deg.csv", &walk_down),
     ] {
-        if let Ok(w) = w {
-            walk_csv(&dir, name, w)?;
+        match w {
+            Ok(w) => walk_csv(&dir, name, w)?,
+            Err(e) => {
+                eprintln!("{name}: no walk ({e})");
+                // A file left by an earlier run would pass for this one.
+                let _ = fs::remove_file(dir.join(name));
+            }
         }
     }
     csv(

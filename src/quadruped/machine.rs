@@ -196,6 +196,17 @@ impl Machine {
     /// # Errors
     /// [`Error::InvalidParameter`] for a bad dimension or mass datum, and the leg's
     /// [`Error::ClosureFailed`] if a leg cannot assemble over a full crank turn.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::quadruped::{CrankArrangement, Leg, LegDimensions, Machine, MassAssumptions};
+    /// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
+    /// assert_eq!(m.topology().mobility(), 1);
+    /// assert_eq!(m.support_leg(0.0)?, Leg::RightFront);
+    /// let short = LegDimensions { r3: 0.01, ..LegDimensions::design_n() };
+    /// assert!(Machine::new(short, CrankArrangement::A, MassAssumptions::default()).is_err());
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
     pub fn new(
         dims: LegDimensions,
         arrangement: CrankArrangement,

@@ -324,7 +324,20 @@ impl Machine {
     /// # Errors
     /// Invalid options (among them an output interval that would store more than 10⁷
     /// samples); the linkage's and integrator's errors (a dead point, a step-size
-    /// underflow) with the time and state where they happened.
+    /// underflow) with the time and state where they happened. The model has no double
+    /// support: where two feet reach the ground together and the plastic impact reverses
+    /// the crank, the support chatters between them with θ̇ → 0 and the walk ends in
+    /// [`crate::Error::TooManySteps`] (arrangement C of design N at t ≈ 0.99 s).
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::quadruped::{CrankArrangement, LegDimensions, Machine, MassAssumptions, WalkOptions};
+    /// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
+    /// let walk = m.walk(&WalkOptions { duration: 0.5, ..Default::default() })?;
+    /// assert!(!walk.switches.is_empty() && walk.switches.iter().all(|s| s.energy_lost >= 0.0));
+    /// assert!(walk.energy_balance_error < 1e-6); // J
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
     pub fn walk(&self, options: &WalkOptions) -> Result<Walk> {
         non_negative(|| "walk: duration".into(), options.duration)?;
         crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
