@@ -233,7 +233,7 @@ impl Machine {
         theta + self.arrangement.phases()[leg.index()]
     }
 
-    /// Leg `leg`'s joints in the frame at crank angle θ.
+    /// Leg `leg`'s joints in the frame (m) at crank angle θ (rad, relative to the frame).
     ///
     /// # Errors
     /// As [`LegDimensions::leg_pose`].
@@ -241,8 +241,9 @@ impl Machine {
         self.dims.leg_pose(leg.side(), self.pin_angle(leg, theta))
     }
 
-    /// The frame pose with foot `support` on the ground at x = `foot_x` and the wheel on the
-    /// ground (closed form: the wheel centre at height r11).
+    /// The frame pose at crank angle θ (rad) with foot `support` on the ground at
+    /// x = `foot_x` (m) and the wheel on the ground (closed form: the wheel centre at
+    /// height r11).
     ///
     /// # Errors
     /// [`Error::ClosureFailed`] when the wheel cannot reach the ground.
@@ -271,7 +272,8 @@ impl Machine {
         Ok(FramePose { origin, pitch })
     }
 
-    /// World heights of the four feet with `support` on the ground.
+    /// World heights of the four feet (LF, LR, RF, RR), m, at crank angle θ (rad) with
+    /// `support` on the ground.
     ///
     /// # Errors
     /// As [`Self::frame_pose`].
@@ -284,7 +286,7 @@ impl Machine {
         Ok(h)
     }
 
-    /// The support foot at θ: the one that lets every other foot stand on or above the
+    /// The support foot at crank angle θ (rad): the one that lets every other foot stand on or above the
     /// ground (the largest lowest clearance of the others).
     ///
     /// # Errors
@@ -305,7 +307,8 @@ impl Machine {
         Ok(best.0)
     }
 
-    /// Mass properties of the 28 bodies under the mass assumptions.
+    /// Mass properties of the 28 bodies under the mass assumptions (kg, centre of gravity
+    /// in the body frame in m, kg·m² about it), indexed as [`bodies`].
     pub fn masses(&self) -> Vec<MassProperties> {
         let d = &self.dims;
         let m = &self.mass;
