@@ -378,7 +378,8 @@ impl JansenDimensions {
     /// solved at π − `pin_angle` and reflected x → −x.
     ///
     /// # Errors
-    /// [`Error::ClosureFailed`] (with θ = `pin_angle`) where a dyad cannot assemble.
+    /// [`Error::InvalidParameter`] for a non-finite `pin_angle`; [`Error::ClosureFailed`]
+    /// (with θ = `pin_angle`) where a dyad cannot assemble.
     ///
     /// # Example
     /// ```
@@ -388,6 +389,7 @@ impl JansenDimensions {
     /// # Ok::<(), linkdyn::Error>(())
     /// ```
     pub fn pose(&self, mirror: LegMirror, pin_angle: f64) -> Result<JansenPose> {
+        finite(|| "Jansen leg pose: crank pin angle".into(), pin_angle)?;
         let m = mirror.sign();
         let th = match mirror {
             LegMirror::AsGiven => pin_angle,

@@ -1,15 +1,19 @@
 //! The generalised equation of motion I(θ)·θ̈ + C(θ)·θ̇² = M(t, θ, θ̇) of any [`Linkage`].
 
+mod hermite;
 mod impact;
 mod loads;
 mod mass;
+mod tabulated;
 
+pub use hermite::{Cursor, Extent, HermiteTable};
 pub use impact::{cross_inertia, impact_speed};
 pub use loads::{
-    Gravity, Load, LoadContext, PointForce, SpringDamper, Torque, TorqueLaw, TorsionSpringDamper,
-    Wrench,
+    Gravity, Load, LoadContext, PointForce, SpringDamper, Tabulation, Torque, TorqueLaw,
+    TorsionSpringDamper, Wrench,
 };
 pub use mass::MassProperties;
+pub use tabulated::{TableErrors, TableOptions, TabulatedEom, TabulatedSystem};
 
 use crate::error::Error;
 use crate::kinematics::Configuration;
@@ -136,7 +140,8 @@ impl<L: Linkage> GeneralisedEom<L> {
     ///
     /// # Errors
     /// The linkage's solve errors; [`Error::NonPositiveInertia`] where I ≤ 0 (a massless
-    /// mechanism); [`Error::NonFinite`] for a non-finite I, C or M (an overflow).
+    /// mechanism); [`Error::NonFinite`] for a non-finite I, C, M or θ̈ (an overflow, a
+    /// non-finite θ̇ or t).
     pub fn terms(
         &self,
         t: f64,
@@ -175,11 +180,21 @@ impl<L: Linkage> GeneralisedEom<L> {
                 omega,
             });
         }
+        let acceleration = (moment - centripetal * omega * omega) / inertia;
+        if !acceleration.is_finite() {
+            // A non-finite θ̇ (or one whose square overflows) with a finite moment.
+            return Err(Error::NonFinite {
+                what: "generalised acceleration",
+                t,
+                theta,
+                omega,
+            });
+        }
         Ok(Terms {
             inertia,
             centripetal,
             moment,
-            acceleration: (moment - centripetal * omega * omega) / inertia,
+            acceleration,
         })
     }
 

@@ -4,7 +4,7 @@
 //! ([`crate::reference::JansenDimensions`]); this module adds the wheel and the front/rear
 //! naming of the quadruped.
 
-use crate::error::positive;
+use crate::error::{finite, positive};
 use crate::math::Vec2;
 use crate::reference::{JansenDimensions, JansenPose, LegMirror};
 use crate::Result;
@@ -175,7 +175,9 @@ impl LegDimensions {
     /// ([`JansenDimensions::pose`]; a rear leg is the mirrored one).
     ///
     /// # Errors
-    /// [`crate::Error::ClosureFailed`] where a crank-rocker cannot assemble.
+    /// [`crate::Error::InvalidParameter`] for a non-finite pin angle (named
+    /// `"Front leg pose: crank pin angle"`); [`crate::Error::ClosureFailed`] where a
+    /// crank-rocker cannot assemble.
     ///
     /// # Example
     /// ```
@@ -185,6 +187,7 @@ impl LegDimensions {
     /// # Ok::<(), linkdyn::Error>(())
     /// ```
     pub fn leg_pose(&self, side: LegSide, pin_angle: f64) -> Result<LegPose> {
+        finite(|| format!("{side:?} leg pose: crank pin angle"), pin_angle)?;
         self.leg().pose(side.into(), pin_angle)
     }
 }

@@ -48,6 +48,7 @@ mod gait;
 mod geometry;
 mod machine;
 mod picture;
+mod tabulated;
 mod walk;
 
 pub use gait::{kinematic_gait, Gait, GaitFigures, GaitSample, GaitSwitch};
@@ -56,7 +57,8 @@ pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
 };
 pub use picture::WalkPicture;
-pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkSample};
+pub use tabulated::{TabulatedWalk, TabulatedWalkSample, WalkTableErrors, WalkTables};
+pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkRecord, WalkSample, WalkSummary};
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
 pub const DEFAULT_CARRIAGE_MASS: f64 = 0.3815;
