@@ -253,7 +253,7 @@ fn solve2(c1: Vec2, c2: Vec2, r: Vec2) -> (f64, f64) {
     (cross(r, c2) / det, cross(c1, r) / det)
 }
 
-fn wrap(a: f64) -> f64 {
+pub(super) fn wrap(a: f64) -> f64 {
     if a.abs() <= PI {
         a
     } else {
@@ -263,11 +263,11 @@ fn wrap(a: f64) -> f64 {
 
 /// atan2(y, x), by its series when the angle is below 0.01 rad (error < 1e-22).
 #[inline]
-fn small_atan2(y: f64, x: f64) -> f64 {
+pub(super) fn small_atan2(y: f64, x: f64) -> f64 {
     if x > 0.0 && y.abs() < 0.01 * x {
         let t = y / x;
         let t2 = t * t;
-        t * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 / 9.0))))
+        t * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))))
     } else {
         y.atan2(x)
     }

@@ -2,6 +2,7 @@
 
 use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
+use crate::linkage::dyad::{small_atan2, wrap};
 use crate::linkage::{JointId, JointKind, JointView, Linkage};
 use crate::math::{perp, Vec2};
 use crate::Result;
@@ -171,40 +172,65 @@ impl FourBar {
 
     /// B, C, φ₃, φ₄ at θ.
     fn positions(&self, theta: f64) -> Result<(Vec2, Vec2, f64, f64)> {
+        let (_, b, c) = self.pins(theta)?;
+        let d = Vec2::new(self.r1, 0.0);
+        let phi3 = (c.y - b.y).atan2(c.x - b.x);
+        let phi4 = (c.y - d.y).atan2(c.x - d.x);
+        Ok((b, c, phi3, phi4))
+    }
+
+    /// The crank's unit vector e₂ = (cos θ, sin θ) and the pins B, C at θ: one sin/cos,
+    /// one division and one square root on the dependency chain. With e = D − B and
+    /// q = 1/|e|², C = B + α e + β e⊥, α = (r₃² − r₄² + |e|²)·q/2, β = ±√(r₃² q − α²)
+    /// (the circle intersection scaled by |e|, which needs no √|e|).
+    fn pins(&self, theta: f64) -> Result<(Vec2, Vec2, Vec2)> {
         finite(|| "four-bar input θ".into(), theta)?;
         let (sn, cs) = theta.sin_cos();
-        let b = Vec2::new(cs, sn) * self.r2;
-        let d = Vec2::new(self.r1, 0.0);
-        let e = d - b;
-        let dist = e.norm();
-        let a = (self.r3 * self.r3 - self.r4 * self.r4 + dist * dist) / (2.0 * dist);
-        let h2 = self.r3 * self.r3 - a * a;
-        if h2.is_nan() || h2 < 0.0 || dist == 0.0 {
+        let e2 = Vec2::new(cs, sn);
+        let b = e2 * self.r2;
+        let e = Vec2::new(self.r1, 0.0) - b;
+        let dist_sq = e.norm_squared();
+        let q = 1.0 / dist_sq;
+        let r3_sq = self.r3 * self.r3;
+        let alpha = (r3_sq - self.r4 * self.r4 + dist_sq) * (0.5 * q);
+        let beta_sq = r3_sq * q - alpha * alpha;
+        if beta_sq.is_nan() || beta_sq < 0.0 || dist_sq == 0.0 {
             return Err(Error::ClosureFailed {
                 theta,
                 loop_index: 0,
-                residual: if h2.is_nan() {
+                residual: if beta_sq.is_nan() {
                     f64::INFINITY
                 } else {
-                    (-h2).max(0.0).sqrt()
+                    (-beta_sq * dist_sq).max(0.0).sqrt()
                 },
                 iterations: 0,
             });
         }
-        let u = e / dist;
-        let c = b + u * a + perp(u) * (self.assembly.sign() * h2.sqrt());
-        let phi3 = (c.y - b.y).atan2(c.x - b.x);
-        let phi4 = (c.y - d.y).atan2(c.x - d.x);
-        Ok((b, c, phi3, phi4))
+        let c = b + e * alpha + perp(e) * (self.assembly.sign() * beta_sq.sqrt());
+        Ok((e2, b, c))
     }
 }
 
 /// Solves i(a·x·e_a − b·y·e_b) = A for real x, y, with e_a, e_b the unit vectors
 /// e^{iφa}, e^{iφb} (the structure of the four-bar's first- and second-order loop
-/// equations): x = −A·e_b / (a sin(φa − φb)), y = −A·e_a / (b sin(φa − φb)).
-fn solve_pair(a: f64, ea: Vec2, b: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
-    let s = eb.x * ea.y - eb.y * ea.x;
-    (-rhs.dot(&eb) / (a * s), -rhs.dot(&ea) / (b * s))
+/// equations): x = −A·e_b / (a sin(φa − φb)), y = −A·e_a / (b sin(φa − φb)), given
+/// `ka` = 1/(a sin(φa − φb)) and `kb` = 1/(b sin(φa − φb)) (shared by both orders).
+fn solve_pair(ka: f64, ea: Vec2, kb: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
+    (-rhs.dot(&eb) * ka, -rhs.dot(&ea) * kb)
+}
+
+/// The angle of the unit vector (cos φ, sin φ) = `e`, in [−π, π]: an increment on the
+/// previous solution's angle and rotation where `config` has them (a series instead of a
+/// full atan2 for a small step), else atan2.
+#[inline]
+fn angle_of(e: Vec2, config: &Configuration, body: usize) -> f64 {
+    match config.rotation(body) {
+        Some((s0, c0)) if config.is_solved() => {
+            let prev = config.body(body).angle;
+            wrap(prev + small_atan2(e.y * c0 - e.x * s0, e.x * c0 + e.y * s0))
+        }
+        _ => e.y.atan2(e.x),
+    }
 }
 
 impl Linkage for FourBar {
@@ -244,9 +270,10 @@ impl Linkage for FourBar {
     }
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
-        let (b, c, phi3, phi4) = self.positions(theta)?;
-        let (r2, r3, r4) = (self.r2, self.r3, self.r4);
-        let (e2, e3, e4) = (b / r2, (c - b) / r3, (c - Vec2::new(self.r1, 0.0)) / r4);
+        let (e2, b, c) = self.pins(theta)?;
+        let (r3, r4) = (self.r3, self.r4);
+        let d = Vec2::new(self.r1, 0.0);
+        let (e3, e4) = ((c - b) * (1.0 / r3), (c - d) * (1.0 / r4));
         let s34 = e4.x * e3.y - e4.y * e3.x;
         if s34.abs() < self.toggle_limit {
             return Err(Error::Singular {
@@ -256,40 +283,54 @@ impl Linkage for FourBar {
                 loop_index: 0,
             });
         }
+        let (k3, k4) = (1.0 / (r3 * s34), 1.0 / (r4 * s34));
         // First order: i(r3 h3 e3 − r4 h4 e4) = −i r2 e2.
-        let (h3, h4) = solve_pair(r3, e3, r4, e4, -perp(b));
+        let (h3, h4) = solve_pair(k3, e3, k4, e4, -perp(b));
         // Second order: i(r3 h3′ e3 − r4 h4′ e4) = r2 e2 + r3 h3² e3 − r4 h4² e4.
         let rhs = b + e3 * (r3 * h3 * h3) - e4 * (r4 * h4 * h4);
-        let (h3p, h4p) = solve_pair(r3, e3, r4, e4, rhs);
+        let (h3p, h4p) = solve_pair(k3, e3, k4, e4, rhs);
+        let (phi3, phi4) = (angle_of(e3, config, 2), angle_of(e4, config, 3));
+        // x · 0 is 0 for every finite x and NaN for ±∞ or NaN: one test for all outputs
+        // (an overflow, a length of 1e300 say, is an error, not a configuration of ∞).
+        let zero = [phi3, phi4, h3, h4, h3p, h4p, b.x, b.y]
+            .iter()
+            .fold(0.0, |acc, x| acc + x * 0.0);
+        if zero != 0.0 {
+            config.invalidate();
+            return Err(Error::NonFinite {
+                what: "kinematic coefficients",
+                t: f64::NAN,
+                theta,
+                omega: f64::NAN,
+            });
+        }
         let parts = config.parts_mut();
         parts.q.copy_from_slice(&[theta, phi3, phi4]);
         parts.q_h.copy_from_slice(&[1.0, h3, h4]);
         parts.q_h_prime.copy_from_slice(&[0.0, h3p, h4p]);
-        parts.bodies[0] = BodyKinematics::default();
-        parts.bodies[1] = BodyKinematics {
-            angle: theta,
-            h: 1.0,
-            ..Default::default()
-        };
-        parts.bodies[2] = BodyKinematics {
-            angle: phi3,
-            h: h3,
-            h_prime: h3p,
-            origin: b,
-            origin_h: perp(b),
-            origin_h_prime: -b,
-        };
-        parts.bodies[3] = BodyKinematics {
-            angle: phi4,
-            h: h4,
-            h_prime: h4p,
-            origin: Vec2::new(self.r1, 0.0),
-            ..Default::default()
-        };
-        if let Err(e) = config.check_finite(theta) {
-            config.invalidate();
-            return Err(e);
-        }
+        parts.bodies.copy_from_slice(&[
+            BodyKinematics::default(),
+            BodyKinematics {
+                angle: theta,
+                h: 1.0,
+                ..Default::default()
+            },
+            BodyKinematics {
+                angle: phi3,
+                h: h3,
+                h_prime: h3p,
+                origin: b,
+                origin_h: perp(b),
+                origin_h_prime: -b,
+            },
+            BodyKinematics {
+                angle: phi4,
+                h: h4,
+                h_prime: h4p,
+                origin: d,
+                ..Default::default()
+            },
+        ]);
         let rot = |e: Vec2| (e.y, e.x);
         config
             .rotations_mut()

@@ -937,10 +937,7 @@ impl PlanarLinkage {
             .iter()
             .map(|l| {
                 let jt = &self.joints[l.cut_joint];
-                let w = |s: &Side| {
-                    let b = cfg.body(s.body);
-                    b.point(s.local(q)).position
-                };
+                let w = |s: &Side| cfg.point(s.body, s.local(q)).position;
                 (w(&jt.sides[0]) - w(&jt.sides[1])).norm()
             })
             .fold(0.0, f64::max)
