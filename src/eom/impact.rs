@@ -23,9 +23,10 @@ pub fn cross_inertia(masses: &[MassProperties], a: &Configuration, b: &Configura
     masses
         .iter()
         .zip(a.bodies().iter().zip(b.bodies()))
+        .enumerate()
         .skip(1)
-        .map(|(m, (ka, kb))| {
-            let (pa, pb) = (ka.point(m.cg), kb.point(m.cg));
+        .map(|(k, (m, (ka, kb)))| {
+            let (pa, pb) = (a.point(k, m.cg), b.point(k, m.cg));
             m.mass * pa.h.dot(&pb.h) + m.inertia * ka.h * kb.h
         })
         .sum()

@@ -348,9 +348,9 @@ impl Load for Gravity {
         Some(
             -masses
                 .iter()
-                .zip(config.bodies())
+                .enumerate()
                 .skip(1)
-                .map(|(m, b)| m.mass * self.g.dot(&b.point(m.cg).position))
+                .map(|(k, m)| m.mass * self.g.dot(&config.point(k, m.cg).position))
                 .sum::<f64>(),
         )
     }

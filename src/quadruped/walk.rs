@@ -249,8 +249,10 @@ fn drive_angle(drive: Drive, cfg: &Configuration) -> f64 {
 
 impl WalkSystem<'_> {
     fn foot(&self, cfg: &Configuration, leg: Leg) -> crate::kinematics::PointKinematics {
-        cfg.body(bodies::leg_link(leg.index(), 8))
-            .point(self.machine.foot_local(leg))
+        cfg.point(
+            bodies::leg_link(leg.index(), 8),
+            self.machine.foot_local(leg),
+        )
     }
 }
 
@@ -401,15 +403,18 @@ impl SampleMaker<'_> {
         let terms = eom.terms(t, y[0], y[1], cfg)?;
         let residual = eom.linkage().residual(cfg);
         let frame = cfg.body(bodies::FRAME);
-        let a = frame.point(Vec2::zeros());
+        let a = cfg.point(bodies::FRAME, Vec2::zeros());
         let mut feet = [Vec2::zeros(); 4];
         for leg in Leg::ALL {
             feet[leg.index()] = cfg
-                .body(bodies::leg_link(leg.index(), 8))
-                .point(self.machine.foot_local(leg))
+                .point(
+                    bodies::leg_link(leg.index(), 8),
+                    self.machine.foot_local(leg),
+                )
                 .position;
         }
-        let kinetic = eom.kinetic_energy(y[1], cfg);
+        // ½·I·θ̇² with the I of `terms` (the same sum `kinetic_energy` would redo).
+        let kinetic = 0.5 * terms.inertia * y[1] * y[1];
         let potential = eom.potential_energy(cfg);
         let drive_work = ph.work_before
             + (-options.torque) * (drive_angle(options.drive, cfg) - ph.drive_angle_start);
@@ -665,15 +670,17 @@ impl Machine {
         let g = Gravity::on_slope(options.gravity, options.slope)?.g;
         let masses = eom.masses();
         let foot = cfg
-            .body(bodies::leg_link(support.index(), 8))
-            .point(self.foot_local(support))
+            .point(
+                bodies::leg_link(support.index(), 8),
+                self.foot_local(support),
+            )
             .position;
         let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
         // Σ m a_g − Σ m g = F_foot + F_wheel; Σ[(r − P) × m(a_g − g) + J φ̈] = (r_c − P) × F_wheel.
         let mut lin = Vec2::zeros();
         let mut ang = 0.0;
-        for (m, b) in masses.iter().zip(cfg.bodies()).skip(1) {
-            let p = b.point(m.cg);
+        for (k, (m, b)) in masses.iter().zip(cfg.bodies()).enumerate().skip(1) {
+            let p = cfg.point(k, m.cg);
             let acc = p.h * alpha + p.h_prime * omega * omega;
             let f = (acc - g) * m.mass;
             lin += f;
