@@ -70,6 +70,9 @@ impl DenseLu {
     /// Factorises the matrix in place and reports the pivot ratio (a cheap condition
     /// measure: for a well-scaled matrix it tracks the 1-norm condition number).
     pub(crate) fn factor(&mut self) -> Pivots {
+        if self.n == 2 {
+            return self.factor2();
+        }
         let n = self.n;
         for (i, p) in self.perm.iter_mut().enumerate() {
             *p = i;
@@ -128,11 +131,83 @@ impl DenseLu {
         }
     }
 
+    /// [`Self::factor`] unrolled for n = 2 (the structural solver's reduced Newton): the
+    /// same operations in the same order, so the same bits, without the loops' bounds
+    /// checks and slicing.
+    fn factor2(&mut self) -> Pivots {
+        let a: &mut [f64; 4] = match (&mut self.a[..]).try_into() {
+            Ok(a) => a,
+            Err(_) => unreachable!("a 2 × 2 matrix has 4 entries"),
+        };
+        let mut perm = [0usize, 1];
+        let mut det_sign: f64 = 1.0;
+        // Column 0: pivot row 1 only if strictly larger (as the general loop).
+        let mut best = a[0].abs();
+        let v = a[2].abs();
+        if v > best {
+            best = v;
+            a.swap(0, 2);
+            a.swap(1, 3);
+            perm.swap(0, 1);
+            det_sign = -det_sign;
+        }
+        det_sign *= a[0].signum();
+        let mut max_piv = 0.0f64.max(best);
+        let (mut min_piv, mut weakest) = (f64::INFINITY, 0usize);
+        if best < min_piv {
+            min_piv = best;
+            weakest = perm[0];
+        }
+        if best == 0.0 {
+            det_sign = 0.0;
+        } else {
+            let inv = 1.0 / a[0];
+            let f = a[2] * inv;
+            if f != 0.0 {
+                a[2] = f;
+                a[3] -= f * a[1];
+            }
+        }
+        // Column 1.
+        let best = a[3].abs();
+        det_sign *= a[3].signum();
+        max_piv = max_piv.max(best);
+        if best < min_piv {
+            min_piv = best;
+            weakest = perm[1];
+        }
+        if best == 0.0 {
+            det_sign = 0.0;
+        }
+        self.perm.copy_from_slice(&perm);
+        let ratio = if min_piv > 0.0 {
+            max_piv / min_piv
+        } else {
+            f64::INFINITY
+        };
+        Pivots {
+            ratio,
+            weakest_row: weakest,
+            det_sign,
+        }
+    }
+
     #[allow(clippy::needless_range_loop)]
     /// Solves A·x = b in place (b becomes x) with the factorisation; `tmp` has length n.
     #[allow(clippy::needless_range_loop)] // triangular index loops read clearer as ranges
     pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
         let n = self.n;
+        if n == 2 {
+            // The loops below unrolled: forward (unit L), then back substitution.
+            let a = &self.a[..4];
+            let t0 = b[self.perm[0]];
+            let t1 = b[self.perm[1]] - a[2] * t0;
+            let x1 = t1 / a[3];
+            let x0 = (t0 - a[1] * x1) / a[0];
+            b[0] = x0;
+            b[1] = x1;
+            return;
+        }
         let (a, tmp) = (&self.a[..n * n], &mut tmp[..n]);
         for (t, &p) in tmp.iter_mut().zip(&self.perm) {
             *t = b[p];
@@ -182,5 +257,28 @@ mod tests {
         for i in 0..3 {
             assert!((b[i] - x[i]).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn lu_2x2_pivots_solves_and_reports_a_singular_matrix() {
+        let mut lu = DenseLu::new(2);
+        // |a10| > |a00|: the rows swap, det = 1·1 − 2·3 = −5 < 0.
+        for (r, c, v) in [(0, 0, 1.0), (0, 1, 2.0), (1, 0, 3.0), (1, 1, 1.0)] {
+            lu.set(r, c, v);
+        }
+        let piv = lu.factor();
+        assert_eq!(piv.det_sign, -1.0);
+        assert!(piv.ratio.is_finite() && piv.ratio >= 1.0);
+        let mut b = [1.0 * 0.5 + 2.0 * -1.5, 3.0 * 0.5 + 1.0 * -1.5];
+        lu.solve(&mut b, &mut [0.0; 2]);
+        assert!((b[0] - 0.5).abs() < 1e-15 && (b[1] + 1.5).abs() < 1e-15);
+        lu.clear();
+        for (r, c, v) in [(0, 0, 1.0), (0, 1, 2.0), (1, 0, 2.0), (1, 1, 4.0)] {
+            lu.set(r, c, v);
+        }
+        let piv = lu.factor();
+        assert_eq!(piv.det_sign, 0.0);
+        assert_eq!(piv.ratio, f64::INFINITY);
+        assert_eq!(piv.weakest_row, 0);
     }
 }
