@@ -1242,9 +1242,9 @@ impl PlanarLinkage {
         let t0 = cfg.theta();
         let dt = theta - t0;
         prev.clone_from(cfg);
-        for i in 0..self.n_q {
-            let (d1, d2) = (prev.coordinates_h()[i], prev.coordinates_h_prime()[i]);
-            cfg.coordinates_mut()[i] += d1 * dt + 0.5 * d2 * dt * dt;
+        let rates = prev.coordinates_h().iter().zip(prev.coordinates_h_prime());
+        for (q, (d1, d2)) in cfg.coordinates_mut()[..self.n_q].iter_mut().zip(rates) {
+            *q += d1 * dt + 0.5 * d2 * dt * dt;
         }
         let outcome = self.solve_point(theta, cfg, s);
         let jump = match outcome {
@@ -1325,14 +1325,16 @@ impl PlanarLinkage {
                 predicted,
             });
         }
-        for i in 0..self.n_q {
-            let predicted = d1[i] * dt + 0.5 * d2[i] * dt * dt;
-            let jump = q1[i] - q0[i];
+        let n_angles = self.names.len() - 1;
+        let steps = q0.iter().zip(q1).zip(d1.iter().zip(d2)).take(self.n_q);
+        for (i, ((q0, q1), (d1, d2))) in steps.enumerate() {
+            let predicted = d1 * dt + 0.5 * d2 * dt * dt;
+            let jump = q1 - q0;
             let allowed =
-                self.options.branch_tolerance * (d1[i] * dt).abs().max(predicted.abs()) + 1e-9;
+                self.options.branch_tolerance * (d1 * dt).abs().max(predicted.abs()) + 1e-9;
             // An angle that lands more than half a turn off its prediction was wound onto
             // another turn, however large the coefficients near a toggle allow it to be.
-            let wound = i < self.names.len() - 1 && (jump - predicted).abs() > PI;
+            let wound = i < n_angles && (jump - predicted).abs() > PI;
             if wound || (jump - predicted).abs() > allowed {
                 return Some(Error::BranchJump {
                     theta,
