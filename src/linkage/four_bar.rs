@@ -172,7 +172,7 @@ impl FourBar {
 
     /// B, C, φ₃, φ₄ at θ.
     fn positions(&self, theta: f64) -> Result<(Vec2, Vec2, f64, f64)> {
-        let (_, b, c) = self.pins(theta)?;
+        let (_, b, c, _) = self.pins(theta)?;
         let d = Vec2::new(self.r1, 0.0);
         let phi3 = (c.y - b.y).atan2(c.x - b.x);
         let phi4 = (c.y - d.y).atan2(c.x - d.x);
@@ -183,7 +183,9 @@ impl FourBar {
     /// one division and one square root on the dependency chain. With e = D − B and
     /// q = 1/|e|², C = B + α e + β e⊥, α = (r₃² − r₄² + |e|²)·q/2, β = ±√(r₃² q − α²)
     /// (the circle intersection scaled by |e|, which needs no √|e|).
-    fn pins(&self, theta: f64) -> Result<(Vec2, Vec2, Vec2)> {
+    #[inline]
+    /// Also returns β and q.
+    fn pins(&self, theta: f64) -> Result<(Vec2, Vec2, Vec2, (f64, f64))> {
         finite(|| "four-bar input θ".into(), theta)?;
         let (sn, cs) = theta.sin_cos();
         let e2 = Vec2::new(cs, sn);
@@ -206,8 +208,9 @@ impl FourBar {
                 iterations: 0,
             });
         }
-        let c = b + e * alpha + perp(e) * (self.assembly.sign() * beta_sq.sqrt());
-        Ok((e2, b, c))
+        let beta = self.assembly.sign() * beta_sq.sqrt();
+        let c = b + e * alpha + perp(e) * beta;
+        Ok((e2, b, c, (beta, q)))
     }
 }
 
@@ -270,11 +273,14 @@ impl Linkage for FourBar {
     }
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
-        let (e2, b, c) = self.pins(theta)?;
+        let (e2, b, c, (beta, q)) = self.pins(theta)?;
         let (r3, r4) = (self.r3, self.r4);
+        let (inv_r3, inv_r4) = (1.0 / r3, 1.0 / r4);
         let d = Vec2::new(self.r1, 0.0);
-        let (e3, e4) = ((c - b) * (1.0 / r3), (c - d) * (1.0 / r4));
-        let s34 = e4.x * e3.y - e4.y * e3.x;
+        let (e3, e4) = ((c - b) * inv_r3, (c - d) * inv_r4);
+        // sin(φ₃ − φ₄) = e₄ × e₃ = −β/(q r₃ r₄) (C − D = C − B − e), so 1/(r₃ sin μ) and
+        // 1/(r₄ sin μ) follow from 1/β right after its square root.
+        let s34 = -beta * (inv_r3 * inv_r4) / q;
         if s34.abs() < self.toggle_limit {
             return Err(Error::Singular {
                 theta,
@@ -283,7 +289,8 @@ impl Linkage for FourBar {
                 loop_index: 0,
             });
         }
-        let (k3, k4) = (1.0 / (r3 * s34), 1.0 / (r4 * s34));
+        let kq = -q / beta;
+        let (k3, k4) = (r4 * kq, r3 * kq);
         // First order: i(r3 h3 e3 − r4 h4 e4) = −i r2 e2.
         let (h3, h4) = solve_pair(k3, e3, k4, e4, -perp(b));
         // Second order: i(r3 h3′ e3 − r4 h4′ e4) = r2 e2 + r3 h3² e3 − r4 h4² e4.
