@@ -33,6 +33,33 @@ pub struct Terms {
     pub acceleration: f64,
 }
 
+impl Terms {
+    /// I, C, M with θ̈ = (M − C·θ̇²)/I at the state (t, θ, θ̇); a non-finite θ̈ (a non-finite
+    /// θ̇, or one whose square overflows) is [`Error::NonFinite`].
+    pub(crate) fn with_acceleration(
+        inertia: f64,
+        centripetal: f64,
+        moment: f64,
+        (t, theta, omega): (f64, f64, f64),
+    ) -> Result<Terms> {
+        let acceleration = (moment - centripetal * omega * omega) / inertia;
+        if !acceleration.is_finite() {
+            return Err(Error::NonFinite {
+                what: "generalised acceleration",
+                t,
+                theta,
+                omega,
+            });
+        }
+        Ok(Terms {
+            inertia,
+            centripetal,
+            moment,
+            acceleration,
+        })
+    }
+}
+
 /// The generalised (Eksergian) equation of motion of a single-DOF linkage with mass
 /// properties per body and a list of loads.
 ///
@@ -180,22 +207,7 @@ impl<L: Linkage> GeneralisedEom<L> {
                 omega,
             });
         }
-        let acceleration = (moment - centripetal * omega * omega) / inertia;
-        if !acceleration.is_finite() {
-            // A non-finite θ̇ (or one whose square overflows) with a finite moment.
-            return Err(Error::NonFinite {
-                what: "generalised acceleration",
-                t,
-                theta,
-                omega,
-            });
-        }
-        Ok(Terms {
-            inertia,
-            centripetal,
-            moment,
-            acceleration,
-        })
+        Terms::with_acceleration(inertia, centripetal, moment, (t, theta, omega))
     }
 
     /// (I, C) at a solved configuration.

@@ -394,21 +394,7 @@ impl TabulatedEom {
         if !(inertia > 0.0) {
             return Err(Error::NonPositiveInertia { theta, inertia });
         }
-        let acceleration = (moment - centripetal * omega * omega) / inertia;
-        if !acceleration.is_finite() {
-            return Err(Error::NonFinite {
-                what: "tabulated generalised moment",
-                t,
-                theta,
-                omega,
-            });
-        }
-        Ok(Terms {
-            inertia,
-            centripetal,
-            moment,
-            acceleration,
-        })
+        Terms::with_acceleration(inertia, centripetal, moment, (t, theta, omega))
     }
 
     /// An [`OdeSystem`] of the tabulated EOM with the laws of `loads`.
