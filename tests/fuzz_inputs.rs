@@ -2,7 +2,7 @@
 //! (NaN, ±∞, zero, negative zero, huge and tiny values mixed with ordinary ones): no panic,
 //! never a silent NaN — either a typed error or finite results. proptest turns any panic
 //! into a failure, so each property only has to check the results that do come back.
-//! 10 700 cases in all.
+//! 12 700 cases in all (2 000 of them arbitrary builder topologies).
 
 use linkdyn::eom::{Gravity, MassProperties, SpringDamper, Torque, TorqueLaw};
 use linkdyn::integrate::{Dopri5, Dopri5Options, Rk4, Rk4Options};
@@ -246,6 +246,81 @@ mod quadruped {
                     prop_assert!(s.alpha.is_finite() && s.kinetic.is_finite());
                 }
                 prop_assert!(w.energy_balance_error.is_finite());
+            }
+        }
+    }
+}
+
+/// One random pair for the builder fuzz: kind, bodies (possibly unknown), points.
+#[derive(Debug, Clone)]
+struct PairSpec {
+    kind: u8,
+    a: usize,
+    b: usize,
+    pa: (f64, f64),
+    pb: (f64, f64),
+    dir: (f64, f64),
+    extra: f64,
+}
+
+fn pair_spec() -> impl Strategy<Value = PairSpec> {
+    (
+        0u8..4,
+        0usize..6,
+        0usize..6,
+        (length(), length()),
+        (length(), length()),
+        (nasty(), nasty()),
+        nasty(),
+    )
+        .prop_map(|(kind, a, b, pa, pb, dir, extra)| PairSpec {
+            kind,
+            a,
+            b,
+            pa,
+            pb,
+            dir,
+            extra,
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// Arbitrary topologies (random pairs of every kind between up to five bodies, bodies
+    /// that do not exist, coincident and hostile points, any input): building and solving
+    /// never panics, and a linkage that builds solves to finite, closed configurations.
+    #[test]
+    fn planar_builder_with_arbitrary_topologies(
+        bodies in 1usize..5,
+        angles in proptest::collection::vec(nasty(), 5),
+        pairs in proptest::collection::vec(pair_spec(), 1..9),
+        input in 0usize..9,
+        theta in nasty(),
+    ) {
+        use linkdyn::{BodyId, PlanarBuilder};
+        let mut b = PlanarBuilder::new();
+        for (i, a) in angles.iter().take(bodies).enumerate() {
+            b.body(&format!("body {}", i + 1), *a);
+        }
+        let v = |p: (f64, f64)| Vec2::new(p.0, p.1);
+        let mut joints = Vec::new();
+        for p in &pairs {
+            let (a, bb) = (BodyId(p.a), BodyId(p.b));
+            let j = match p.kind {
+                0 | 1 => b.revolute(a, v(p.pa), bb, v(p.pb)),
+                2 => b.prismatic(a, v(p.pa), v(p.dir), bb, v(p.pb), p.extra),
+                _ => b.rolling(a, v(p.pa), v(p.dir), bb, v(p.pb), p.extra, 0.0),
+            };
+            joints.push(j);
+        }
+        let j = joints[input % joints.len()];
+        b.input(j, 0.0);
+        if let Ok(linkage) = b.build() {
+            let mut cfg = linkage.configuration();
+            if linkage.solve(theta, &mut cfg).is_ok() {
+                prop_assert!(all_finite(&cfg));
+                prop_assert!(linkage.residual(&cfg) < 1e-9);
             }
         }
     }
