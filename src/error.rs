@@ -184,6 +184,30 @@ pub enum Error {
         /// Intervals of the finest table tried.
         intervals: usize,
     },
+    /// An iterative fit or search ended without meeting its target.
+    #[error("{item}: not converged after {iterations} iterations (residual {residual:e})")]
+    NotConverged {
+        /// What was being fitted or searched for, with the residual's unit.
+        item: String,
+        /// Iterations done.
+        iterations: usize,
+        /// The last residual, in the unit `item` states.
+        residual: f64,
+    },
+    /// A root search whose interval holds no sign change of the function.
+    #[error("{item}: no sign change in [{lo}, {hi}] (f = {f_lo:e} at {lo}, {f_hi:e} at {hi})")]
+    RootNotBracketed {
+        /// The quantity searched for and the function's meaning, with units.
+        item: String,
+        /// Lower end of the interval.
+        lo: f64,
+        /// Upper end of the interval.
+        hi: f64,
+        /// The function at `lo`.
+        f_lo: f64,
+        /// The function at `hi`.
+        f_hi: f64,
+    },
     /// A model file could not be read.
     #[error("model file: {field}: {message}")]
     ModelFile {

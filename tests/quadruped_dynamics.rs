@@ -127,6 +127,42 @@ fn rerunning_the_calibration_finds_the_defaults() {
     );
 }
 
+/// A fit that cannot measure its steady speed, or cannot meet its targets, says so with
+/// the setting or the residual, not a loop-closure error with a NaN residual.
+#[test]
+fn calibration_failures_name_the_setting_or_the_residual() {
+    let m = design_n(CrankArrangement::A);
+    // 50 ms after the settle time is less than one crank turn (≈ 0.2 s at 30 rad/s): the
+    // steady speed cannot be measured.
+    let short = CalibrationTargets {
+        duration: 1.0,
+        settle: 0.95,
+        ..Default::default()
+    };
+    match calibrate(&m, &short) {
+        Err(linkdyn::Error::InvalidParameter { item, value, .. }) => {
+            assert_eq!(value, 0.95);
+            assert!(item.contains("settle"), "{item}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // Type C has crank angles where gravity holds the machine back on every slope up to
+    // 45° downhill: there is no critical slope, and the error gives the bracket tried.
+    let c = design_n(CrankArrangement::C);
+    match calibrate(&c, &CalibrationTargets::default()) {
+        Err(linkdyn::Error::RootNotBracketed {
+            lo, hi, f_lo, f_hi, ..
+        }) => {
+            assert!(lo < 0.0 && hi > 0.0);
+            assert!(
+                f_lo.is_finite() && f_hi.is_finite() && f_hi <= 0.0,
+                "{f_lo} {f_hi}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
 /// Type C lands both front feet together: the plastic impact would drive the old support
 /// foot into the ground, so both stay down, double support locks the machine and the impact
 /// takes all the kinetic energy; the drive can lift neither foot from there, and the walk

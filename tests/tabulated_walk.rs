@@ -269,3 +269,56 @@ fn tables_can_be_shared_across_threads() {
     });
     assert!(walks[1].samples.last().unwrap().theta < walks[0].samples.last().unwrap().theta);
 }
+
+/// Type C lands both front feet together: the tables see the same unilateral double
+/// landing as the exact walk (the old support foot would be driven into the ground), bring
+/// the machine to rest with the same loss of all kinetic energy, and stall at the same
+/// instant, instead of walking on with a foot pulled through the ground.
+#[test]
+fn type_c_stalls_on_tables_as_on_the_exact_path() {
+    let m = Machine::new(
+        LegDimensions::design_n(),
+        CrankArrangement::C,
+        MassAssumptions::default(),
+    )
+    .unwrap();
+    let options = WalkOptions::default();
+    let exact = m.walk(&options).unwrap();
+    let t_exact = exact.stalled.expect("type C stalls on the exact path");
+    let tables = WalkTables::new(
+        &m,
+        &options,
+        &TableOptions {
+            intervals: 4096,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let tab = tables.walk(&options).unwrap();
+    let t_tab = tab.stalled.expect("type C stalls on the tables too");
+    eprintln!("type C stalls at {t_exact} s (exact), {t_tab} s (tables)");
+    assert!((t_tab - t_exact).abs() < 1e-9, "{t_tab} vs {t_exact}");
+    assert_eq!(exact.switches.len(), tab.switches.len());
+    for (a, b) in exact.switches.iter().zip(&tab.switches) {
+        assert_eq!((a.from, a.to), (b.from, b.to), "at t = {}", a.t);
+    }
+    let last = tab.switches.last().unwrap();
+    assert_eq!(last.omega.1, 0.0);
+    let kinetic_before =
+        0.5 * tables.eom(last.from).inertia(last.theta).unwrap().0 * last.omega.0.powi(2);
+    assert!((last.energy_lost - kinetic_before).abs() <= 1e-12 * kinetic_before);
+    assert!(tab.samples.last().unwrap().t <= t_tab + 1e-12);
+    // Arrangement A never lands two feet together.
+    assert_eq!(tables_a_stall(), None);
+}
+
+fn tables_a_stall() -> Option<f64> {
+    let m = machine();
+    tables(&m)
+        .walk(&WalkOptions {
+            duration: 2.0,
+            ..Default::default()
+        })
+        .unwrap()
+        .stalled
+}

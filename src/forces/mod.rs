@@ -174,9 +174,34 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
     }
 
     /// Replaces the options.
-    pub fn with_options(mut self, options: ForceOptions) -> Self {
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `singular_ratio` is not finite and ≥ 1 (a pivot
+    /// ratio is never below 1, so a smaller limit would refuse every configuration).
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::{reference, Assembly, GeneralisedEom, MassProperties, Vec2};
+    /// use linkdyn::forces::{ForceAnalysis, ForceOptions};
+    /// let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0)?;
+    /// let bar = |m, l| MassProperties::uniform_bar(m, Vec2::zeros(), Vec2::new(l, 0.0));
+    /// let masses = vec![MassProperties::massless(), bar(0.1, 0.03)?, bar(0.3, 0.09)?, bar(0.2, 0.07)?];
+    /// let eom = GeneralisedEom::new(fb, masses)?;
+    /// let _strict = ForceAnalysis::new(&eom)?.with_options(ForceOptions { singular_ratio: 1e6 })?;
+    /// assert!(ForceAnalysis::new(&eom)?.with_options(ForceOptions { singular_ratio: f64::NAN }).is_err());
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn with_options(mut self, options: ForceOptions) -> Result<Self> {
+        let r = options.singular_ratio;
+        if !(r.is_finite() && r >= 1.0) {
+            return Err(Error::InvalidParameter {
+                item: "ForceOptions::singular_ratio".into(),
+                value: r,
+                reason: "must be finite and ≥ 1",
+            });
+        }
         self.options = options;
-        self
+        Ok(self)
     }
 
     /// The equation of motion analysed.

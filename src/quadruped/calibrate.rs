@@ -84,8 +84,8 @@ pub fn mass_moment_cycle(machine: &Machine, n: usize) -> Result<Vec<(f64, f64, f
 /// min_θ −M_g(θ, γ) over `n` crank angles.
 ///
 /// # Errors
-/// The linkage's errors; [`Error::ClosureFailed`] (loop 0) when no slope in [−45°, 45°]
-/// does it.
+/// The linkage's errors; [`Error::RootNotBracketed`] when no slope in [−45°, 45°] does
+/// it (the function is min_θ −M_g, N·m).
 pub fn critical_slope(machine: &Machine, n: usize) -> Result<f64> {
     let cycle = mass_moment_cycle(machine, n)?;
     let f = |gamma: f64| -> Result<f64> {
@@ -96,12 +96,14 @@ pub fn critical_slope(machine: &Machine, n: usize) -> Result<f64> {
             .fold(f64::INFINITY, f64::min))
     };
     let (mut lo, mut hi) = (-PI / 4.0, PI / 4.0);
-    if f(lo)? > 0.0 || f(hi)? <= 0.0 {
-        return Err(Error::ClosureFailed {
-            theta: 0.0,
-            loop_index: 0,
-            residual: f(hi)?,
-            iterations: 0,
+    let (f_lo, f_hi) = (f(lo)?, f(hi)?);
+    if f_lo > 0.0 || f_hi <= 0.0 {
+        return Err(Error::RootNotBracketed {
+            item: "critical slope γ (rad): forward gravity moment min_θ −M_g (N·m)".into(),
+            lo,
+            hi,
+            f_lo,
+            f_hi,
         });
     }
     while hi - lo > 1e-10 {
@@ -168,11 +170,15 @@ fn evaluate(machine: &Machine, t: &CalibrationTargets, mass: f64, cg_x: f64) -> 
         output_interval: 1e-3,
         ..Default::default()
     })?;
-    let w = steady_crank_speed(&walk, t.settle).ok_or(Error::ClosureFailed {
-        theta: 0.0,
-        loop_index: 0,
-        residual: f64::NAN,
-        iterations: 0,
+    let w = steady_crank_speed(&walk, t.settle).ok_or_else(|| Error::InvalidParameter {
+        item: format!(
+            "calibration: settle time (s) of a {} s walk{}",
+            t.duration,
+            walk.stalled
+                .map_or(String::new(), |ts| format!(" that stalled at {ts} s"))
+        ),
+        value: t.settle,
+        reason: "no whole crank turn after it to measure the steady speed",
     })?;
     Ok((-w, gamma))
 }
@@ -182,13 +188,20 @@ fn evaluate(machine: &Machine, t: &CalibrationTargets, mass: f64, cg_x: f64) -> 
 /// machine's current values.
 ///
 /// # Errors
-/// The walk's errors; [`Error::ClosureFailed`] when Newton does not converge in 12 steps.
+/// The walk's errors; [`Error::InvalidParameter`] when no whole crank turn follows the
+/// settle time; [`Error::NotConverged`] when Newton does not converge in 12 steps (the
+/// residual is the larger of the speed and slope residuals in units of their tolerances,
+/// 2e-3 rad/s and 1e-6 rad).
 pub fn calibrate(machine: &Machine, targets: &CalibrationTargets) -> Result<Calibration> {
+    const SPEED_TOL: f64 = 2e-3;
+    const SLOPE_TOL: f64 = 1e-6;
     let (mut m, mut x) = (machine.mass.carriage_mass, machine.mass.carriage_cg.x);
+    let mut residual = f64::INFINITY;
     for it in 1..=12 {
         let (w, g) = evaluate(machine, targets, m, x)?;
         let r = [w - targets.crank_speed, g - targets.critical_slope];
-        if r[0].abs() < 2e-3 && r[1].abs() < 1e-6 {
+        residual = (r[0].abs() / SPEED_TOL).max(r[1].abs() / SLOPE_TOL);
+        if r[0].abs() < SPEED_TOL && r[1].abs() < SLOPE_TOL {
             return Ok(Calibration {
                 carriage_mass: m,
                 carriage_cg_x: x,
@@ -210,10 +223,9 @@ pub fn calibrate(machine: &Machine, targets: &CalibrationTargets) -> Result<Cali
         m = (m + step_m.clamp(-0.5 * m, 0.5 * m)).max(1e-3);
         x += step_x.clamp(-0.01, 0.01);
     }
-    Err(Error::ClosureFailed {
-        theta: 0.0,
-        loop_index: 0,
-        residual: f64::NAN,
+    Err(Error::NotConverged {
+        item: "carriage mass and cg x fit (residual in units of the tolerances)".into(),
         iterations: 12,
+        residual,
     })
 }

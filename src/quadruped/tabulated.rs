@@ -116,6 +116,11 @@ pub struct TabulatedWalk {
     pub switches: Vec<Switch>,
     /// Integrator steps accepted.
     pub steps: usize,
+    /// When the machine stalled, s, as [`crate::quadruped::WalkSummary::stalled`]: two feet
+    /// landed together, the plastic impact brought it to rest in double support and the
+    /// drive could lift neither foot; the walk ends there (`None`: it walked the whole
+    /// duration).
+    pub stalled: Option<f64>,
 }
 
 fn others(support: Leg) -> [Leg; 3] {
@@ -297,6 +302,7 @@ impl WalkTables {
             foot_x: 0.0,
             phases: vec![(0.0, support)],
             switches: Vec::new(),
+            stalled: None,
         };
         let mut dopri = Dopri5::new(Dopri5Options {
             rtol: options.rtol,
@@ -322,7 +328,10 @@ impl WalkTables {
             }
         })?;
         let TableWalk {
-            phases, switches, ..
+            phases,
+            switches,
+            stalled,
+            ..
         } = sys;
         let mut samples = Vec::with_capacity(raw.len());
         let mut pi = 0usize;
@@ -348,6 +357,7 @@ impl WalkTables {
             samples,
             switches,
             steps: outcome.stats.accepted,
+            stalled,
         })
     }
 }
@@ -426,6 +436,8 @@ struct TableWalk<'a> {
     /// (start time s, support foot) of each phase.
     phases: Vec<(f64, Leg)>,
     switches: Vec<Switch>,
+    /// When the machine came to rest in double support with no foot able to lift, s.
+    stalled: Option<f64>,
 }
 
 impl OdeSystem for TableWalk<'_> {
@@ -451,21 +463,51 @@ impl OdeSystem for TableWalk<'_> {
         Direction::Falling
     }
     fn on_event(&mut self, i: usize, t: f64, y: State) -> Result<EventAction> {
-        let (from, to) = (self.support, self.others[i]);
+        let from = self.support;
         let (s, j) = (
             &self.tables.supports[from.index()],
-            &self.tables.supports[to.index()],
+            &self.tables.supports[self.others[i].index()],
         );
         let c = s.events.locate(y[0])?;
         let (i_s, _) = s.eom.inertia(y[0])?;
         let (i_j, _) = j.eom.inertia(y[0])?;
         let i_js = c.value(PER_FOOT * i + 3);
-        let omega_after = match self.impact {
+        let mut to = self.others[i];
+        let mut omega_after = match self.impact {
             ImpactLaw::Plastic => y[1] * i_js / i_j,
             ImpactLaw::CrankSpeedContinuous => y[1],
         };
-        let after = j.events.locate(y[0])?;
-        let foot_x = self.foot_x + c.value(PER_FOOT * i + 1);
+        let mut after = j.events.locate(y[0])?;
+        // Contact is unilateral, as in `Machine::walk`: when the plastic map would drive the
+        // old support foot into the ground (its height's slope under the new support has
+        // the sign of −θ̇⁺), both feet stay down, double support takes all the kinetic
+        // energy, and from rest the drive restarts the support under which the other foot
+        // lifts; if neither lifts, the machine has stalled.
+        let old_slot = others(to).iter().position(|&l| l == from).unwrap_or(0);
+        let old_height_slope = after.slope(PER_FOOT * old_slot);
+        let mut stalled = false;
+        if matches!(self.impact, ImpactLaw::Plastic) && old_height_slope * omega_after < 0.0 {
+            omega_after = 0.0;
+            let a_from = s.eom.terms(self.loads, t, y[0], 0.0)?.acceleration;
+            let a_to = j.eom.terms(self.loads, t, y[0], 0.0)?.acceleration;
+            let old_lifts = old_height_slope * a_to > 0.0;
+            let new_lifts = c.slope(PER_FOOT * i) * a_from > 0.0;
+            if !old_lifts {
+                if new_lifts {
+                    // The old support keeps the load: recorded as a "switch" from → from.
+                    to = from;
+                    after = c;
+                } else {
+                    stalled = true;
+                }
+            }
+        }
+        let i_after = if to == from { i_s } else { i_j };
+        let foot_x = if to == from {
+            self.foot_x
+        } else {
+            self.foot_x + c.value(PER_FOOT * i + 1)
+        };
         self.switches.push(Switch {
             t,
             theta: y[0],
@@ -476,14 +518,18 @@ impl OdeSystem for TableWalk<'_> {
                 c.value(CARRIAGE) * y[1],
                 after.value(CARRIAGE) * omega_after,
             ),
-            energy_lost: 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after,
+            energy_lost: 0.5 * i_s * y[1] * y[1] - 0.5 * i_after * omega_after * omega_after,
             skid_speed: c.value(PER_FOOT * i + 2) * y[1],
-            foot_x,
+            foot_x: self.foot_x + c.value(PER_FOOT * i + 1),
         });
         self.phases.push((t, to));
         self.foot_x = foot_x;
         self.support = to;
         self.others = others(to);
+        if stalled {
+            self.stalled = Some(t);
+            return Ok(EventAction::Stop);
+        }
         Ok(EventAction::Reset([y[0], omega_after]))
     }
 }
