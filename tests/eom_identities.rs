@@ -117,11 +117,12 @@ fn four_bar_pinned_at(fb: &FourBar, th: f64, pin: Vec2) -> linkdyn::Result<Plana
     b.build()
 }
 
-fn same_pose(a: &Configuration, b: &Configuration) -> bool {
+/// The two poses agree to `tol` (rad and m).
+fn same_pose(a: &Configuration, b: &Configuration, tol: f64) -> bool {
     a.bodies()
         .iter()
         .zip(b.bodies())
-        .all(|(p, q)| (p.angle - q.angle).abs() < 1e-12 && (p.origin - q.origin).norm() < 1e-12)
+        .all(|(p, q)| (p.angle - q.angle).abs() < tol && (p.origin - q.origin).norm() < tol)
 }
 
 proptest! {
@@ -139,7 +140,11 @@ proptest! {
         let after = four_bar_pinned_at(&fb, th, Vec2::new(px, py)).and_then(|l| l.solve_new(th));
         prop_assume!(after.is_ok());
         let after = after.unwrap();
-        prop_assert!(same_pose(&before, &after));
+        // The pinned four-bar's loop is as well conditioned as its rocker arm from the new
+        // pin to C is long: a pin d from C fixes the pose to the solver's 1e-13 closure
+        // times r₄/d (0.6 mm from C: 2.6e-12 rad seen), so the pose check scales with it.
+        let d = (Vec2::new(px, py) - Vec2::new(fb.r4, 0.0)).norm();
+        prop_assert!(same_pose(&before, &after, 1e-12 * (1.0 + fb.r4 / d)));
         let (w, ratio) = impact_speed(&m, &before, &after, omega).unwrap();
         let e_before = 0.5 * cross_inertia(&m, &before, &before) * omega * omega;
         let e_after = 0.5 * cross_inertia(&m, &after, &after) * w * w;

@@ -107,6 +107,10 @@ impl Default for Dopri5Options {
 /// 0.9 · err^−(0.2 − 0.75β), at most by 5.
 ///
 /// The initial step, when not given, is Hairer's `hinit` (one extra derivative call).
+/// After an event whose handler returned [`EventAction::Reset`] the step restarts from
+/// that estimate too (one extra call), capped by the step the controller had chosen: the
+/// map starts a new regime (an impact), and carrying the old step over costs rejected
+/// steps (on the walking machine, 2–3 at every other touch-down).
 #[derive(Debug, Clone)]
 pub struct Dopri5 {
     options: Dopri5Options,
@@ -295,6 +299,14 @@ impl Dopri5 {
                         }
                         (t, y) = (record.t, record.after);
                         k1 = derivative(sys, t, y, &mut stats)?;
+                        if let EventAction::Reset(_) = record.action {
+                            // A mapped state (an impact) starts a new regime whose
+                            // derivatives the step size settled on before says nothing
+                            // about: restart from the starting-step estimate, as at t0,
+                            // never above the step the controller had chosen.
+                            let fresh = self.initial_step(sys, t, y, k1, t_end, &mut stats)?;
+                            h_new = h_new.min(fresh);
+                        }
                         self.events
                             .start(sys, t, y, Some(record.index), &mut stats)?;
                     }

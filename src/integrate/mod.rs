@@ -104,7 +104,8 @@ pub enum EventAction {
     Stop,
     /// Truncate the step at the event time and restart from this mapped state (an impact
     /// map, for example). The derivative is re-evaluated there; DOPRI5's FSAL stage is
-    /// discarded.
+    /// discarded and its step size restarts from the starting-step estimate (capped by the
+    /// step it had chosen).
     ///
     /// The event that fired takes its starting sign for the next step at
     /// t_event + max(tolerance, 10⁻⁶ h), h the length of that step, so a state left a
