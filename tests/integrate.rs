@@ -807,3 +807,78 @@ fn invalid_options_and_spans_are_rejected() {
     let out = d.integrate(&mut sys, 2.0, [1.0, 0.0], 2.0, |_| {}).unwrap();
     assert_eq!((out.t, out.y), (2.0, [1.0, 0.0]));
 }
+
+/// θ̈ = −ω²θ with ω = 1 rad/s until θ falls through 0, then a reset onto a 100× faster
+/// oscillator (ω = 100 rad/s) with the same state.
+struct Stiffening {
+    omega: f64,
+}
+
+impl OdeSystem for Stiffening {
+    fn derivative(&mut self, _t: f64, y: State) -> Result<State> {
+        Ok([y[1], -self.omega * self.omega * y[0]])
+    }
+    fn event_count(&self) -> usize {
+        usize::from(self.omega == 1.0)
+    }
+    fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
+        out[0] = y[0];
+        Ok(())
+    }
+    fn event_direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+    fn on_event(&mut self, _i: usize, _t: f64, y: State) -> Result<EventAction> {
+        self.omega = 100.0;
+        Ok(EventAction::Reset(y))
+    }
+}
+
+/// After a reset the step restarts from the starting-step estimate at the new state, not
+/// from the step the slow phase had grown to (100× too long for the fast one): the first
+/// step after the event is accepted, and the fast phase still follows the exact solution.
+#[test]
+fn dopri5_restarts_the_step_size_after_a_reset() {
+    let mut sys = Stiffening { omega: 1.0 };
+    let mut dopri = Dopri5::new(Dopri5Options {
+        rtol: 1e-10,
+        atol: [1e-12; 2],
+        ..Default::default()
+    })
+    .unwrap();
+    let t_event = PI / 2.0; // θ = cos t falls through 0
+    let mut slow_last = 0.0f64;
+    let mut fast_first = None;
+    let mut event_seen = false;
+    let out = dopri
+        .integrate(&mut sys, 0.0, [1.0, 0.0], t_event + 0.1, |r| match r {
+            Report::Event(_) => event_seen = true,
+            Report::Step(s) if !event_seen => slow_last = s.t1() - s.t0(),
+            Report::Step(s) => {
+                fast_first.get_or_insert(s.t1() - s.t0());
+            }
+        })
+        .unwrap();
+    let fast_first = fast_first.expect("steps after the event");
+    // The slow phase grew its steps to ≈ 0.1 s; the first fast step is a hundredth of that.
+    assert!(
+        fast_first < 0.05 * slow_last.max(0.05),
+        "{fast_first} after {slow_last}"
+    );
+    // Carrying the slow step over would cost a cascade of rejections (each shrinks by at
+    // most 5×, and 0.1 s must come down to ≈ 1 ms); restarting costs none or one.
+    assert!(out.stats.rejected <= 2, "{:?}", out.stats);
+    // From θ = 0, θ̇ = −1 at t_event: θ = −sin(100 (t − t_event)) / 100.
+    let tau = out.t - t_event;
+    let exact = [-(100.0 * tau).sin() / 100.0, -(100.0 * tau).cos()];
+    assert!(
+        (out.y[0] - exact[0]).abs() < 1e-9,
+        "{:?} vs {exact:?}",
+        out.y
+    );
+    assert!(
+        (out.y[1] - exact[1]).abs() < 1e-7,
+        "{:?} vs {exact:?}",
+        out.y
+    );
+}
