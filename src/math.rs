@@ -1,4 +1,5 @@
-//! Small numeric helpers shared by the layers: 2-vectors and an allocation-free dense LU.
+//! Small numeric helpers shared by the layers: 2-vectors, a one-reduction sin/cos and an
+//! allocation-free dense LU.
 
 /// A plane vector, m (or m per unit of input for coefficients).
 pub type Vec2 = nalgebra::Vector2<f64>;
@@ -21,6 +22,124 @@ pub fn rotate(phi: f64, v: Vec2) -> Vec2 {
 pub(crate) fn rotate_sc(sc: (f64, f64), v: Vec2) -> Vec2 {
     let (s, c) = sc;
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// sin x and cos x (x in rad) with one range reduction, for the closed-form solvers' input
+/// angle: `(sin x, cos x)`.
+///
+/// x = n·π/2 + y with |y| ≤ π/4 + ε (Cody–Waite: π/2 split in three 33-bit parts, the
+/// second and third used only when the first leaves fewer than 16 or 49 good bits, i.e.
+/// x close to a multiple of π/2; y is carried as a double-double y₀ + y₁), then fdlibm's
+/// minimax polynomials for sin and cos on [−π/4, π/4] (degree 13 and 14, each with an
+/// error below 2⁻⁵⁸ relative) and a swap by the quadrant n mod 4. The reduction is exact
+/// for |x| < 2²⁰·π/2 ≈ 1.65e6 (n·π/2's first part then has at most 53 bits); above
+/// [`SIN_COS_LIMIT`], and for ±∞ or NaN, it falls back to [`f64::sin_cos`].
+///
+/// Accuracy: within 1 ulp of `f64::sin` and `f64::cos` (glibc's, which are correctly
+/// rounded in nearly every case), measured over 4 million random arguments up to
+/// |x| = 1e6, arguments next to multiples of π/2 up to 1e6, and the tiny and subnormal
+/// range (`math::tests::sin_cos_is_within_one_ulp_of_std`); ±0 keep their sign.
+// Always inlined: its one caller is on a hot path, and a call costs a spill of the
+// caller's live registers.
+#[inline(always)]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() < SIN_COS_LIMIT) {
+        return std_sin_cos(x);
+    }
+    let (n, y0, y1) = rem_pio2(x);
+    let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
+    match n & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// [`f64::sin_cos`], out of line: a call on [`sin_cos`]'s rare path would make its caller
+/// spill registers on the common one.
+#[cold]
+#[inline(never)]
+fn std_sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
+}
+
+/// Largest |x| (rad) that [`sin_cos`] reduces itself (below 2²⁰·π/2, where the reduction
+/// is exact); beyond it, `f64::sin_cos`.
+pub(crate) const SIN_COS_LIMIT: f64 = 1.6e6;
+
+/// x = n·π/2 + (y₀ + y₁), |y₀ + y₁| ≤ π/4 + ε, for |x| < 2²⁰·π/2 (fdlibm's medium case).
+#[inline]
+fn rem_pio2(x: f64) -> (i32, f64, f64) {
+    // Round-to-nearest of x·2/π by adding and subtracting 1.5·2⁵² (no SSE4.1 `round`).
+    const TO_INT: f64 = 6_755_399_441_055_744.0;
+    const INV_PIO2: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883);
+    // π/2 = P1 + P2 + P3 + P3T (P1, P2, P3: 33 bits each, so n·Pk is exact for |n| < 2²⁰).
+    const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    const P1T: f64 = f64::from_bits(0x3DD0_B461_1A62_6331);
+    const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
+    const P2T: f64 = f64::from_bits(0x3BA3_198A_2E03_7073);
+    const P3: f64 = f64::from_bits(0x3BA3_198A_2E00_0000);
+    const P3T: f64 = f64::from_bits(0x397B_839A_2520_49C1);
+    let exponent = |v: f64| ((v.to_bits() >> 52) & 0x7ff) as i32;
+    let shifted = x * INV_PIO2 + TO_INT;
+    let f = shifted - TO_INT;
+    // n mod 2³² sits in the low bits of the shifted sum (two's complement for n < 0): one
+    // move instead of a saturating float-to-int conversion.
+    let n = shifted.to_bits() as i32;
+    let mut r = x - f * P1;
+    let mut w = f * P1T;
+    let mut y0 = r - w;
+    let ex = exponent(x);
+    if ex - exponent(y0) > 16 {
+        // Cancellation: x is near a multiple of π/2; take the next 33 bits of π/2.
+        let t = r;
+        w = f * P2;
+        r = t - w;
+        w = f * P2T - ((t - r) - w);
+        y0 = r - w;
+        if ex - exponent(y0) > 49 {
+            let t = r;
+            w = f * P3;
+            r = t - w;
+            w = f * P3T - ((t - r) - w);
+            y0 = r - w;
+        }
+    }
+    (n, y0, (r - y0) - w)
+}
+
+/// sin(y₀ + y₁) for |y₀ + y₁| ≤ π/4 + ε, |y₁| ≤ ulp(y₀)/2 (fdlibm's `__kernel_sin`).
+#[inline]
+fn kernel_sin(x: f64, y: f64) -> f64 {
+    const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
+    const S2: f64 = f64::from_bits(0x3F81_1111_1110_F8A6);
+    const S3: f64 = f64::from_bits(0xBF2A_01A0_19C1_61D5);
+    const S4: f64 = f64::from_bits(0x3EC7_1DE3_57B1_FE7D);
+    const S5: f64 = f64::from_bits(0xBE5A_E5E6_8A2B_9CEB);
+    const S6: f64 = f64::from_bits(0x3DE5_D93A_5ACF_D57C);
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// cos(y₀ + y₁) for |y₀ + y₁| ≤ π/4 + ε, |y₁| ≤ ulp(y₀)/2 (fdlibm's `__kernel_cos`).
+#[inline]
+fn kernel_cos(x: f64, y: f64) -> f64 {
+    const C1: f64 = f64::from_bits(0x3FA5_5555_5555_554C);
+    const C2: f64 = f64::from_bits(0xBF56_C16C_16C1_5177);
+    const C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590);
+    const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD);
+    const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4);
+    const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let w = 1.0 - hz;
+    w + (((1.0 - w) - hz) + (z * r - x * y))
 }
 
 /// Dense square LU factorisation with partial pivoting, in place, allocation-free after
@@ -235,6 +354,141 @@ impl DenseLu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Distance in units in the last place between two finite floats of the same sign
+    /// (or zeros): the count of representable numbers between them.
+    fn ulps(a: f64, b: f64) -> u64 {
+        let ordered = |v: f64| {
+            let bits = v.to_bits() as i64;
+            if bits < 0 {
+                i64::MIN - bits
+            } else {
+                bits
+            }
+        };
+        ordered(a).abs_diff(ordered(b))
+    }
+
+    /// splitmix64: a seeded, dependency-free source of test arguments.
+    struct SplitMix(u64);
+    impl SplitMix {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        /// Uniform in [0, 1).
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Worst (sin, cos) error in ulps of `sin_cos` against std over `xs`, with its argument,
+    /// and how many results differ from std at all.
+    fn worst(xs: impl Iterator<Item = f64>) -> (u64, f64, u64, f64, usize) {
+        let mut w = (0, 0.0, 0, 0.0, 0);
+        for x in xs {
+            let (s, c) = sin_cos(x);
+            let (es, ec) = (ulps(s, x.sin()), ulps(c, x.cos()));
+            w.4 += usize::from(es != 0) + usize::from(ec != 0);
+            if es > w.0 {
+                w.0 = es;
+                w.1 = x;
+            }
+            if ec > w.2 {
+                w.2 = ec;
+                w.3 = x;
+            }
+        }
+        w
+    }
+
+    #[test]
+    fn sin_cos_is_within_one_ulp_of_std() {
+        let mut rng = SplitMix(0x005E_ED0F_7216);
+        let n = 1_000_000;
+        // Uniform in |x| ≤ 1e6 and |x| ≤ 10, log-uniform over 1e-9 … 1e6, both signs.
+        let uniform_wide: Vec<f64> = (0..n).map(|_| (rng.unit() * 2.0 - 1.0) * 1e6).collect();
+        let uniform_near: Vec<f64> = (0..n).map(|_| (rng.unit() * 2.0 - 1.0) * 10.0).collect();
+        let log: Vec<f64> = (0..n)
+            .map(|_| {
+                let sign = if rng.next() & 1 == 0 { 1.0 } else { -1.0 };
+                sign * 10f64.powf(-9.0 + 15.0 * rng.unit())
+            })
+            .collect();
+        // Next to k·π/2 for random k up to 1e6/(π/2): the nearest doubles and a few ulps
+        // around them, where the reduction cancels most bits.
+        let near_multiples: Vec<f64> = (0..n / 8)
+            .flat_map(|_| {
+                let k = (rng.unit() * 2.0 - 1.0) * (1e6 / std::f64::consts::FRAC_PI_2);
+                let x = k.round() * std::f64::consts::FRAC_PI_2;
+                let mut v = x;
+                for _ in 0..4 {
+                    v = v.next_down();
+                }
+                (0..8).map(move |i| {
+                    let mut u = v;
+                    for _ in 0..i {
+                        u = u.next_up();
+                    }
+                    u
+                })
+            })
+            .collect();
+        for (name, xs) in [
+            ("uniform |x| ≤ 1e6", &uniform_wide),
+            ("uniform |x| ≤ 10", &uniform_near),
+            ("log-uniform 1e-9 … 1e6", &log),
+            ("next to multiples of π/2", &near_multiples),
+        ] {
+            let (es, xs_, ec, xc, differ) = worst(xs.iter().copied());
+            println!(
+                "{name}: worst sin {es} ulp at {xs_:e}, worst cos {ec} ulp at {xc:e}; \
+                 {differ} of {} values differ from std",
+                2 * xs.len()
+            );
+            assert!(es <= 1, "{name}: sin off by {es} ulp at x = {xs_:e}");
+            assert!(ec <= 1, "{name}: cos off by {ec} ulp at x = {xc:e}");
+        }
+    }
+
+    #[test]
+    fn sin_cos_handles_zeros_tiny_huge_and_non_finite_arguments() {
+        for x in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            1e-300,
+            -1e-20,
+            std::f64::consts::FRAC_PI_4,
+            -std::f64::consts::FRAC_PI_4,
+            std::f64::consts::PI,
+            SIN_COS_LIMIT.next_down(),
+            -SIN_COS_LIMIT.next_down(),
+        ] {
+            let (s, c) = sin_cos(x);
+            assert!(ulps(s, x.sin()) <= 1 && ulps(c, x.cos()) <= 1, "x = {x:e}");
+            assert_eq!(
+                s.is_sign_negative(),
+                x.sin().is_sign_negative(),
+                "x = {x:e}"
+            );
+        }
+        // Past the limit and for non-finite input: std's own values, bit for bit.
+        for x in [SIN_COS_LIMIT, -2e6, 1e22, f64::MAX, f64::INFINITY, f64::NAN] {
+            let (s, c) = sin_cos(x);
+            let (es, ec) = x.sin_cos();
+            assert_eq!(
+                (s.to_bits(), c.to_bits()),
+                (es.to_bits(), ec.to_bits()),
+                "x = {x:e}"
+            );
+        }
+    }
 
     #[test]
     fn lu_solves_a_permuted_system() {

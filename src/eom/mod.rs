@@ -211,10 +211,15 @@ impl<L: Linkage> GeneralisedEom<L> {
     }
 
     /// (I, C) at a solved configuration.
+    #[allow(clippy::needless_range_loop)] // the index is the body's, for `config.point`
     pub fn inertia_terms(&self, config: &Configuration) -> (f64, f64) {
         let mut i = 0.0;
         let mut c = 0.0;
-        for (k, (m, b)) in self.masses.iter().zip(config.bodies()).enumerate().skip(1) {
+        // An index loop over the bodies after the ground: the iterator chain
+        // `enumerate().skip(1)` over a zip left an out-of-line `nth` per call.
+        let bodies = config.bodies();
+        for k in 1..self.masses.len().min(bodies.len()) {
+            let (m, b) = (&self.masses[k], &bodies[k]);
             if m.mass != 0.0 {
                 let p = config.point(k, m.cg);
                 i += m.mass * p.h.norm_squared();

@@ -4,7 +4,7 @@ use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
 use crate::linkage::dyad::{small_atan2, wrap};
 use crate::linkage::{JointId, JointKind, JointView, Linkage};
-use crate::math::{perp, Vec2};
+use crate::math::{perp, sin_cos, Vec2};
 use crate::Result;
 
 /// Which of the two assemblies of a four-bar (or slider-crank) at one input.
@@ -182,12 +182,12 @@ impl FourBar {
     /// The crank's unit vector e₂ = (cos θ, sin θ) and the pins B, C at θ: one sin/cos,
     /// one division and one square root on the dependency chain. With e = D − B and
     /// q = 1/|e|², C = B + α e + β e⊥, α = (r₃² − r₄² + |e|²)·q/2, β = ±√(r₃² q − α²)
-    /// (the circle intersection scaled by |e|, which needs no √|e|).
-    #[inline]
-    /// Also returns β and q.
+    /// (the circle intersection scaled by |e|, which needs no √|e|). Also returns β and q.
+    // Always inlined: as a call, its `Result` goes through memory on the solve's chain.
+    #[inline(always)]
     fn pins(&self, theta: f64) -> Result<(Vec2, Vec2, Vec2, (f64, f64))> {
         finite(|| "four-bar input θ".into(), theta)?;
-        let (sn, cs) = theta.sin_cos();
+        let (sn, cs) = sin_cos(theta);
         let e2 = Vec2::new(cs, sn);
         let b = e2 * self.r2;
         let e = Vec2::new(self.r1, 0.0) - b;
@@ -227,12 +227,46 @@ fn solve_pair(ka: f64, ea: Vec2, kb: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
 /// full atan2 for a small step), else atan2.
 #[inline]
 fn angle_of(e: Vec2, config: &Configuration, body: usize) -> f64 {
+    if let (Some((s0, c0)), true) = (config.rotation(body), config.is_solved()) {
+        let (y, x) = (e.y * c0 - e.x * s0, e.x * c0 + e.y * s0);
+        // The common case, exactly as `angle_slow` computes it: small_atan2's series and
+        // no wrap. Everything else is out of line, so that its calls (atan2, floor) do not
+        // make the solve spill its registers on every call.
+        if x > 0.0 && y.abs() < 0.01 * x {
+            let a = config.body(body).angle + small_atan2(y, x);
+            if a.abs() <= std::f64::consts::PI {
+                return a;
+            }
+        }
+    }
+    angle_slow(e, config, body)
+}
+
+/// [`angle_of`] in full: wrap(previous + small_atan2(…)), or atan2 without a previous
+/// solution.
+#[cold]
+#[inline(never)]
+fn angle_slow(e: Vec2, config: &Configuration, body: usize) -> f64 {
     match config.rotation(body) {
         Some((s0, c0)) if config.is_solved() => {
             let prev = config.body(body).angle;
             wrap(prev + small_atan2(e.y * c0 - e.x * s0, e.x * c0 + e.y * s0))
         }
         _ => e.y.atan2(e.x),
+    }
+}
+
+/// The four per-body slots of a four-bar's configuration.
+///
+/// # Panics
+/// If the configuration was not made for four bodies (a caller's bug, as a
+/// `copy_from_slice` of the wrong length).
+#[inline]
+fn slots<T>(s: &mut [T]) -> &mut [T; 4] {
+    let n = s.len();
+    match s.try_into() {
+        Ok(four) => four,
+        Err(_) => panic!("a four-bar configuration has 4 bodies, this one {n}"),
     }
 }
 
@@ -299,10 +333,10 @@ impl Linkage for FourBar {
         let (phi3, phi4) = (angle_of(e3, config, 2), angle_of(e4, config, 3));
         // x · 0 is 0 for every finite x and NaN for ±∞ or NaN: one test for all outputs
         // (an overflow, a length of 1e300 say, is an error, not a configuration of ∞).
-        let zero = [phi3, phi4, h3, h4, h3p, h4p, b.x, b.y]
-            .iter()
-            .fold(0.0, |acc, x| acc + x * 0.0);
-        if zero != 0.0 {
+        // (In pairs, as the two-lane vector arithmetic it compiles to.)
+        let pair = |x: f64, y: f64| Vec2::new(x, y) * 0.0;
+        let zero = pair(phi3, phi4) + pair(h3, h4) + pair(h3p, h4p) + b * 0.0;
+        if zero.x + zero.y != 0.0 {
             config.invalidate();
             return Err(Error::NonFinite {
                 what: "kinematic coefficients",
@@ -315,33 +349,32 @@ impl Linkage for FourBar {
         parts.q.copy_from_slice(&[theta, phi3, phi4]);
         parts.q_h.copy_from_slice(&[1.0, h3, h4]);
         parts.q_h_prime.copy_from_slice(&[0.0, h3p, h4p]);
-        parts.bodies.copy_from_slice(&[
-            BodyKinematics::default(),
-            BodyKinematics {
-                angle: theta,
-                h: 1.0,
-                ..Default::default()
-            },
-            BodyKinematics {
-                angle: phi3,
-                h: h3,
-                h_prime: h3p,
-                origin: b,
-                origin_h: perp(b),
-                origin_h_prime: -b,
-            },
-            BodyKinematics {
-                angle: phi4,
-                h: h4,
-                h_prime: h4p,
-                origin: d,
-                ..Default::default()
-            },
-        ]);
+        // Field by field into the configuration: an array literal of the four bodies was
+        // built on the stack and then copied.
+        let [ground, crank, coupler, rocker] = slots(parts.bodies);
+        *ground = BodyKinematics::default();
+        *crank = BodyKinematics {
+            angle: theta,
+            h: 1.0,
+            ..Default::default()
+        };
+        *coupler = BodyKinematics {
+            angle: phi3,
+            h: h3,
+            h_prime: h3p,
+            origin: b,
+            origin_h: perp(b),
+            origin_h_prime: -b,
+        };
+        *rocker = BodyKinematics {
+            angle: phi4,
+            h: h4,
+            h_prime: h4p,
+            origin: d,
+            ..Default::default()
+        };
         let rot = |e: Vec2| (e.y, e.x);
-        config
-            .rotations_mut()
-            .copy_from_slice(&[(0.0, 1.0), rot(e2), rot(e3), rot(e4)]);
+        *slots(config.rotations_mut()) = [(0.0, 1.0), rot(e2), rot(e3), rot(e4)];
         config.mark_solved(theta);
         Ok(())
     }
