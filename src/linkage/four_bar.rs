@@ -256,19 +256,31 @@ fn angle_slow(e: Vec2, config: &Configuration, body: usize) -> f64 {
     }
 }
 
-/// The four per-body slots of a four-bar's configuration.
+/// The N slots (bodies: 4, coordinates: 3) of a four-bar's configuration.
 ///
 /// # Panics
-/// If the configuration was not made for four bodies (a caller's bug, as a
+/// If the configuration was not made for a four-bar (a caller's bug, as a
 /// `copy_from_slice` of the wrong length).
 #[inline]
-fn slots<T>(s: &mut [T]) -> &mut [T; 4] {
+fn slots<T, const N: usize>(s: &mut [T]) -> &mut [T; N] {
     let n = s.len();
     match s.try_into() {
-        Ok(four) => four,
-        Err(_) => panic!("a four-bar configuration has 4 bodies, this one {n}"),
+        Ok(slots) => slots,
+        Err(_) => wrong_size(N, n),
     }
 }
+
+#[cold]
+#[inline(never)]
+fn wrong_size(expected: usize, found: usize) -> ! {
+    panic!("a four-bar configuration has {expected} slots here, this one {found}")
+}
+
+/// The solver identity a four-bar leaves in its configuration
+/// ([`Configuration::solver`]): "the θ-independent slots hold a four-bar's values".
+/// Any write through [`Configuration::parts_mut`] clears it, and the generic solver's
+/// identities count up from 1, so it never stands for anything else.
+const CONSTANTS_WRITTEN: u64 = u64::MAX;
 
 impl Linkage for FourBar {
     fn body_count(&self) -> usize {
@@ -345,19 +357,27 @@ impl Linkage for FourBar {
                 omega: f64::NAN,
             });
         }
+        // The slots that are the same at every θ (the ground, the crank's rates and
+        // origin, the rocker's origin rates, θ′ = 1, θ″ = 0) are written only when the
+        // configuration does not hold them from an earlier four-bar solve.
+        let constants_in_place = config.solver() == CONSTANTS_WRITTEN;
         let parts = config.parts_mut();
-        parts.q.copy_from_slice(&[theta, phi3, phi4]);
-        parts.q_h.copy_from_slice(&[1.0, h3, h4]);
-        parts.q_h_prime.copy_from_slice(&[0.0, h3p, h4p]);
-        // Field by field into the configuration: an array literal of the four bodies was
-        // built on the stack and then copied.
-        let [ground, crank, coupler, rocker] = slots(parts.bodies);
-        *ground = BodyKinematics::default();
-        *crank = BodyKinematics {
-            angle: theta,
-            h: 1.0,
-            ..Default::default()
-        };
+        let ([q, q_h, q_h_prime], [ground, crank, coupler, rocker]) = (
+            [parts.q, parts.q_h, parts.q_h_prime].map(slots),
+            slots(parts.bodies),
+        );
+        if !constants_in_place {
+            (q_h[0], q_h_prime[0]) = (1.0, 0.0);
+            *ground = BodyKinematics::default();
+            *crank = BodyKinematics {
+                h: 1.0,
+                ..Default::default()
+            };
+            *rocker = BodyKinematics::default();
+        }
+        *q = [theta, phi3, phi4];
+        (q_h[1], q_h[2], q_h_prime[1], q_h_prime[2]) = (h3, h4, h3p, h4p);
+        crank.angle = theta;
         *coupler = BodyKinematics {
             angle: phi3,
             h: h3,
@@ -366,16 +386,73 @@ impl Linkage for FourBar {
             origin_h: perp(b),
             origin_h_prime: -b,
         };
-        *rocker = BodyKinematics {
-            angle: phi4,
-            h: h4,
-            h_prime: h4p,
-            origin: d,
-            ..Default::default()
-        };
+        (rocker.angle, rocker.h, rocker.h_prime, rocker.origin) = (phi4, h4, h4p, d);
         let rot = |e: Vec2| (e.y, e.x);
-        *slots(config.rotations_mut()) = [(0.0, 1.0), rot(e2), rot(e3), rot(e4)];
+        let [r_ground, r_crank, r_coupler, r_rocker] = slots(config.rotations_mut());
+        if !constants_in_place {
+            *r_ground = (0.0, 1.0);
+        }
+        (*r_crank, *r_coupler, *r_rocker) = (rot(e2), rot(e3), rot(e4));
+        config.set_solver(CONSTANTS_WRITTEN);
         config.mark_solved(theta);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every slot but the angles (which are increments on the previous solution's, or
+    /// atan2 without one) bit for bit, the angles to 1e-14 rad.
+    fn assert_same(a: &Configuration, b: &Configuration) {
+        assert_eq!(a.coordinates_h(), b.coordinates_h());
+        assert_eq!(a.coordinates_h_prime(), b.coordinates_h_prime());
+        for (x, y) in a.coordinates().iter().zip(b.coordinates()) {
+            assert!((x - y).abs() < 1e-14, "{x} vs {y}");
+        }
+        for (k, (x, y)) in a.bodies().iter().zip(b.bodies()).enumerate() {
+            let angle_free = |b: &BodyKinematics| BodyKinematics { angle: 0.0, ..*b };
+            assert_eq!(angle_free(x), angle_free(y), "body {k}");
+            assert!((x.angle - y.angle).abs() < 1e-14, "body {k}");
+            assert_eq!(a.rotation(k).is_some(), b.rotation(k).is_some());
+            if let (Some(p), Some(q)) = (a.rotation(k), b.rotation(k)) {
+                assert_eq!(p, q, "rotation of body {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_configuration_scribbled_on_by_another_solver_is_rewritten_in_full() {
+        let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let mut cfg = fb.solve_new(0.3).expect("solves");
+        let parts = cfg.parts_mut();
+        let junk = BodyKinematics {
+            angle: 9.0,
+            h: -7.0,
+            h_prime: 5.0,
+            origin: Vec2::new(1.0, 2.0),
+            origin_h: Vec2::new(3.0, 4.0),
+            origin_h_prime: Vec2::new(5.0, 6.0),
+        };
+        parts.bodies.fill(junk);
+        parts.q.fill(8.0);
+        parts.q_h.fill(8.0);
+        parts.q_h_prime.fill(8.0);
+        fb.solve(0.7, &mut cfg).expect("solves");
+        assert_same(&cfg, &fb.solve_new(0.7).expect("solves"));
+    }
+
+    #[test]
+    fn another_four_bar_reusing_a_configuration_gets_its_own_ground_pivot() {
+        let a = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let b = FourBar::new(0.11, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let mut cfg = a.solve_new(0.5).expect("solves");
+        b.solve(0.5, &mut cfg).expect("solves");
+        assert_eq!(cfg.body(3).origin, Vec2::new(0.11, 0.0));
+        assert_same(&cfg, &b.solve_new(0.5).expect("solves"));
+        // And back, stepping on from that solution.
+        a.solve(0.501, &mut cfg).expect("solves");
+        assert_same(&cfg, &a.solve_new(0.501).expect("solves"));
     }
 }
