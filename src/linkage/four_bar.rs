@@ -222,27 +222,38 @@ fn solve_pair(ka: f64, ea: Vec2, kb: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
     (-rhs.dot(&eb) * ka, -rhs.dot(&ea) * kb)
 }
 
-/// The angle of the unit vector (cos φ, sin φ) = `e`, in [−π, π]: an increment on the
-/// previous solution's angle and rotation where `config` has them (a series instead of a
-/// full atan2 for a small step), else atan2.
+/// The angles of the coupler's and the rocker's unit vectors (cos φ, sin φ) = `e3`, `e4`,
+/// in [−π, π]: increments on the previous solution's angles and rotations where `config`
+/// has them (a series instead of a full atan2 for a small step), else atan2.
 #[inline]
-fn angle_of(e: Vec2, config: &Configuration, body: usize) -> f64 {
-    if let (Some((s0, c0)), true) = (config.rotation(body), config.is_solved()) {
-        let (y, x) = (e.y * c0 - e.x * s0, e.x * c0 + e.y * s0);
-        // The common case, exactly as `angle_slow` computes it: small_atan2's series and
-        // no wrap. Everything else is out of line, so that its calls (atan2, floor) do not
-        // make the solve spill its registers on every call.
-        if x > 0.0 && y.abs() < 0.01 * x {
-            let a = config.body(body).angle + small_atan2(y, x);
-            if a.abs() <= std::f64::consts::PI {
-                return a;
+fn angles_of(e3: Vec2, e4: Vec2, config: &Configuration) -> (f64, f64) {
+    if let (Some((s3, c3)), Some((s4, c4)), true) =
+        (config.rotation(2), config.rotation(3), config.is_solved())
+    {
+        // The common case, both bodies at once (two-lane arithmetic, one division): the
+        // series of small_atan2 with no wrap, exactly as `angle_slow` computes each.
+        // Everything else is out of line, so that its calls (atan2, floor) do not make the
+        // solve spill its registers on every call.
+        let y = Vec2::new(e3.y * c3 - e3.x * s3, e4.y * c4 - e4.x * s4);
+        let x = Vec2::new(e3.x * c3 + e3.y * s3, e4.x * c4 + e4.y * s4);
+        if x.x > 0.0 && x.y > 0.0 && y.x.abs() < 0.01 * x.x && y.y.abs() < 0.01 * x.y {
+            let t = y.component_div(&x);
+            let t2 = t.component_mul(&t);
+            let c = |v: f64| Vec2::new(v, v);
+            let series = c(1.0 / 7.0) - t2 * (1.0 / 9.0);
+            let series = c(0.2) - t2.component_mul(&series);
+            let series = c(1.0 / 3.0) - t2.component_mul(&series);
+            let series = t.component_mul(&(c(1.0) - t2.component_mul(&series)));
+            let a = Vec2::new(config.body(2).angle, config.body(3).angle) + series;
+            if a.x.abs() <= std::f64::consts::PI && a.y.abs() <= std::f64::consts::PI {
+                return (a.x, a.y);
             }
         }
     }
-    angle_slow(e, config, body)
+    (angle_slow(e3, config, 2), angle_slow(e4, config, 3))
 }
 
-/// [`angle_of`] in full: wrap(previous + small_atan2(…)), or atan2 without a previous
+/// One angle of [`angles_of`] in full: wrap(previous + small_atan2(…)), or atan2 without a previous
 /// solution.
 #[cold]
 #[inline(never)]
@@ -342,7 +353,7 @@ impl Linkage for FourBar {
         // Second order: i(r3 h3′ e3 − r4 h4′ e4) = r2 e2 + r3 h3² e3 − r4 h4² e4.
         let rhs = b + e3 * (r3 * h3 * h3) - e4 * (r4 * h4 * h4);
         let (h3p, h4p) = solve_pair(k3, e3, k4, e4, rhs);
-        let (phi3, phi4) = (angle_of(e3, config, 2), angle_of(e4, config, 3));
+        let (phi3, phi4) = angles_of(e3, e4, config);
         // x · 0 is 0 for every finite x and NaN for ±∞ or NaN: one test for all outputs
         // (an overflow, a length of 1e300 say, is an error, not a configuration of ∞).
         // (In pairs, as the two-lane vector arithmetic it compiles to.)
@@ -420,6 +431,37 @@ mod tests {
                 assert_eq!(p, q, "rotation of body {k}");
             }
         }
+    }
+
+    #[test]
+    fn paired_angle_increments_are_bit_for_bit_the_one_at_a_time_ones() {
+        let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let mut cfg = fb.solve_new(0.0).expect("solves");
+        let (mut fast, mut slow) = (0, 0);
+        // Steps from 1e-6 rad to 0.2 rad: small ones take the series, large ones atan2.
+        for k in 0..2000 {
+            let theta = 0.1 * k as f64 * (1.0 + (k % 7) as f64);
+            fb.solve(theta, &mut cfg).expect("solves");
+            for step in [1e-6, 1e-3, 6e-3, 0.05, 0.2] {
+                let (_, b, c, _) = fb.pins(theta + step).expect("assembles");
+                let e3 = (c - b) / fb.r3;
+                let e4 = (c - Vec2::new(fb.r1, 0.0)) / fb.r4;
+                let paired = angles_of(e3, e4, &cfg);
+                let single = (angle_slow(e3, &cfg, 2), angle_slow(e4, &cfg, 3));
+                assert_eq!(
+                    (paired.0.to_bits(), paired.1.to_bits()),
+                    (single.0.to_bits(), single.1.to_bits()),
+                    "θ = {theta}, step {step}"
+                );
+                let increment = (paired.0 - cfg.body(2).angle).abs();
+                if increment < 0.009 {
+                    fast += 1;
+                } else {
+                    slow += 1;
+                }
+            }
+        }
+        assert!(fast > 1000 && slow > 1000, "{fast} series, {slow} atan2");
     }
 
     #[test]
