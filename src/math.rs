@@ -35,10 +35,11 @@ pub(crate) fn rotate_sc(sc: (f64, f64), v: Vec2) -> Vec2 {
 /// for |x| < 2²⁰·π/2 ≈ 1.65e6 (n·π/2's first part then has at most 53 bits); above
 /// [`SIN_COS_LIMIT`], and for ±∞ or NaN, it falls back to [`f64::sin_cos`].
 ///
-/// Accuracy: within 1 ulp of `f64::sin` and `f64::cos` (glibc's, which are correctly
-/// rounded in nearly every case), measured over 4 million random arguments up to
-/// |x| = 1e6, arguments next to multiples of π/2 up to 1e6, and the tiny and subnormal
-/// range (`math::tests::sin_cos_is_within_one_ulp_of_std`); ±0 keep their sign.
+/// Accuracy: within 1 ulp of `f64::sin` and `f64::cos` (glibc's on Linux), measured on
+/// 4 million seeded arguments — uniform in |x| ≤ 1e6 and in |x| ≤ 10, log-uniform over
+/// 1e-9 … 1e6, and the doubles next to k·π/2 up to 1e6 — of which 1.4–3.1 % of the
+/// values differ from std's by 1 ulp and none by more, and on zeros, subnormals and the
+/// limits (`math::tests::sin_cos_*`); ±0 keep their sign.
 // Always inlined: its one caller is on a hot path, and a call costs a spill of the
 // caller's live registers.
 #[inline(always)]
