@@ -4,7 +4,7 @@ use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
 use crate::linkage::dyad::{small_atan2, wrap};
 use crate::linkage::{JointId, JointKind, JointView, Linkage};
-use crate::math::{perp, Vec2};
+use crate::math::{perp, sin_cos, Vec2};
 use crate::Result;
 
 /// Which of the two assemblies of a four-bar (or slider-crank) at one input.
@@ -182,12 +182,12 @@ impl FourBar {
     /// The crank's unit vector e₂ = (cos θ, sin θ) and the pins B, C at θ: one sin/cos,
     /// one division and one square root on the dependency chain. With e = D − B and
     /// q = 1/|e|², C = B + α e + β e⊥, α = (r₃² − r₄² + |e|²)·q/2, β = ±√(r₃² q − α²)
-    /// (the circle intersection scaled by |e|, which needs no √|e|).
-    #[inline]
-    /// Also returns β and q.
+    /// (the circle intersection scaled by |e|, which needs no √|e|). Also returns β and q.
+    // Always inlined: as a call, its `Result` goes through memory on the solve's chain.
+    #[inline(always)]
     fn pins(&self, theta: f64) -> Result<(Vec2, Vec2, Vec2, (f64, f64))> {
         finite(|| "four-bar input θ".into(), theta)?;
-        let (sn, cs) = theta.sin_cos();
+        let (sn, cs) = sin_cos(theta);
         let e2 = Vec2::new(cs, sn);
         let b = e2 * self.r2;
         let e = Vec2::new(self.r1, 0.0) - b;
@@ -222,11 +222,42 @@ fn solve_pair(ka: f64, ea: Vec2, kb: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
     (-rhs.dot(&eb) * ka, -rhs.dot(&ea) * kb)
 }
 
-/// The angle of the unit vector (cos φ, sin φ) = `e`, in [−π, π]: an increment on the
-/// previous solution's angle and rotation where `config` has them (a series instead of a
-/// full atan2 for a small step), else atan2.
+/// The angles of the coupler's and the rocker's unit vectors (cos φ, sin φ) = `e3`, `e4`,
+/// in [−π, π]: increments on the previous solution's angles and rotations where `config`
+/// has them (a series instead of a full atan2 for a small step), else atan2.
 #[inline]
-fn angle_of(e: Vec2, config: &Configuration, body: usize) -> f64 {
+fn angles_of(e3: Vec2, e4: Vec2, config: &Configuration) -> (f64, f64) {
+    if let (Some((s3, c3)), Some((s4, c4)), true) =
+        (config.rotation(2), config.rotation(3), config.is_solved())
+    {
+        // The common case, both bodies at once (two-lane arithmetic, one division): the
+        // series of small_atan2 with no wrap, exactly as `angle_slow` computes each.
+        // Everything else is out of line, so that its calls (atan2, floor) do not make the
+        // solve spill its registers on every call.
+        let y = Vec2::new(e3.y * c3 - e3.x * s3, e4.y * c4 - e4.x * s4);
+        let x = Vec2::new(e3.x * c3 + e3.y * s3, e4.x * c4 + e4.y * s4);
+        if x.x > 0.0 && x.y > 0.0 && y.x.abs() < 0.01 * x.x && y.y.abs() < 0.01 * x.y {
+            let t = y.component_div(&x);
+            let t2 = t.component_mul(&t);
+            let c = |v: f64| Vec2::new(v, v);
+            let series = c(1.0 / 7.0) - t2 * (1.0 / 9.0);
+            let series = c(0.2) - t2.component_mul(&series);
+            let series = c(1.0 / 3.0) - t2.component_mul(&series);
+            let series = t.component_mul(&(c(1.0) - t2.component_mul(&series)));
+            let a = Vec2::new(config.body(2).angle, config.body(3).angle) + series;
+            if a.x.abs() <= std::f64::consts::PI && a.y.abs() <= std::f64::consts::PI {
+                return (a.x, a.y);
+            }
+        }
+    }
+    (angle_slow(e3, config, 2), angle_slow(e4, config, 3))
+}
+
+/// One angle of [`angles_of`] in full: wrap(previous + small_atan2(…)), or atan2 without a previous
+/// solution.
+#[cold]
+#[inline(never)]
+fn angle_slow(e: Vec2, config: &Configuration, body: usize) -> f64 {
     match config.rotation(body) {
         Some((s0, c0)) if config.is_solved() => {
             let prev = config.body(body).angle;
@@ -235,6 +266,32 @@ fn angle_of(e: Vec2, config: &Configuration, body: usize) -> f64 {
         _ => e.y.atan2(e.x),
     }
 }
+
+/// The N slots (bodies: 4, coordinates: 3) of a four-bar's configuration.
+///
+/// # Panics
+/// If the configuration was not made for a four-bar (a caller's bug, as a
+/// `copy_from_slice` of the wrong length).
+#[inline]
+fn slots<T, const N: usize>(s: &mut [T]) -> &mut [T; N] {
+    let n = s.len();
+    match s.try_into() {
+        Ok(slots) => slots,
+        Err(_) => wrong_size(N, n),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn wrong_size(expected: usize, found: usize) -> ! {
+    panic!("a four-bar configuration has {expected} slots here, this one {found}")
+}
+
+/// The solver identity a four-bar leaves in its configuration
+/// ([`Configuration::solver`]): "the θ-independent slots hold a four-bar's values".
+/// Any write through [`Configuration::parts_mut`] clears it, and the generic solver's
+/// identities count up from 1, so it never stands for anything else.
+const CONSTANTS_WRITTEN: u64 = u64::MAX;
 
 impl Linkage for FourBar {
     fn body_count(&self) -> usize {
@@ -296,13 +353,13 @@ impl Linkage for FourBar {
         // Second order: i(r3 h3′ e3 − r4 h4′ e4) = r2 e2 + r3 h3² e3 − r4 h4² e4.
         let rhs = b + e3 * (r3 * h3 * h3) - e4 * (r4 * h4 * h4);
         let (h3p, h4p) = solve_pair(k3, e3, k4, e4, rhs);
-        let (phi3, phi4) = (angle_of(e3, config, 2), angle_of(e4, config, 3));
+        let (phi3, phi4) = angles_of(e3, e4, config);
         // x · 0 is 0 for every finite x and NaN for ±∞ or NaN: one test for all outputs
         // (an overflow, a length of 1e300 say, is an error, not a configuration of ∞).
-        let zero = [phi3, phi4, h3, h4, h3p, h4p, b.x, b.y]
-            .iter()
-            .fold(0.0, |acc, x| acc + x * 0.0);
-        if zero != 0.0 {
+        // (In pairs, as the two-lane vector arithmetic it compiles to.)
+        let pair = |x: f64, y: f64| Vec2::new(x, y) * 0.0;
+        let zero = pair(phi3, phi4) + pair(h3, h4) + pair(h3p, h4p) + b * 0.0;
+        if zero.x + zero.y != 0.0 {
             config.invalidate();
             return Err(Error::NonFinite {
                 what: "kinematic coefficients",
@@ -311,38 +368,133 @@ impl Linkage for FourBar {
                 omega: f64::NAN,
             });
         }
+        // The slots that are the same at every θ (the ground, the crank's rates and
+        // origin, the rocker's origin rates, θ′ = 1, θ″ = 0) are written only when the
+        // configuration does not hold them from an earlier four-bar solve.
+        let constants_in_place = config.solver() == CONSTANTS_WRITTEN;
         let parts = config.parts_mut();
-        parts.q.copy_from_slice(&[theta, phi3, phi4]);
-        parts.q_h.copy_from_slice(&[1.0, h3, h4]);
-        parts.q_h_prime.copy_from_slice(&[0.0, h3p, h4p]);
-        parts.bodies.copy_from_slice(&[
-            BodyKinematics::default(),
-            BodyKinematics {
-                angle: theta,
+        let ([q, q_h, q_h_prime], [ground, crank, coupler, rocker]) = (
+            [parts.q, parts.q_h, parts.q_h_prime].map(slots),
+            slots(parts.bodies),
+        );
+        if !constants_in_place {
+            (q_h[0], q_h_prime[0]) = (1.0, 0.0);
+            *ground = BodyKinematics::default();
+            *crank = BodyKinematics {
                 h: 1.0,
                 ..Default::default()
-            },
-            BodyKinematics {
-                angle: phi3,
-                h: h3,
-                h_prime: h3p,
-                origin: b,
-                origin_h: perp(b),
-                origin_h_prime: -b,
-            },
-            BodyKinematics {
-                angle: phi4,
-                h: h4,
-                h_prime: h4p,
-                origin: d,
-                ..Default::default()
-            },
-        ]);
+            };
+            *rocker = BodyKinematics::default();
+        }
+        *q = [theta, phi3, phi4];
+        (q_h[1], q_h[2], q_h_prime[1], q_h_prime[2]) = (h3, h4, h3p, h4p);
+        crank.angle = theta;
+        *coupler = BodyKinematics {
+            angle: phi3,
+            h: h3,
+            h_prime: h3p,
+            origin: b,
+            origin_h: perp(b),
+            origin_h_prime: -b,
+        };
+        (rocker.angle, rocker.h, rocker.h_prime, rocker.origin) = (phi4, h4, h4p, d);
         let rot = |e: Vec2| (e.y, e.x);
-        config
-            .rotations_mut()
-            .copy_from_slice(&[(0.0, 1.0), rot(e2), rot(e3), rot(e4)]);
+        let [r_ground, r_crank, r_coupler, r_rocker] = slots(config.rotations_mut());
+        if !constants_in_place {
+            *r_ground = (0.0, 1.0);
+        }
+        (*r_crank, *r_coupler, *r_rocker) = (rot(e2), rot(e3), rot(e4));
+        config.set_solver(CONSTANTS_WRITTEN);
         config.mark_solved(theta);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every slot but the angles (which are increments on the previous solution's, or
+    /// atan2 without one) bit for bit, the angles to 1e-14 rad.
+    fn assert_same(a: &Configuration, b: &Configuration) {
+        assert_eq!(a.coordinates_h(), b.coordinates_h());
+        assert_eq!(a.coordinates_h_prime(), b.coordinates_h_prime());
+        for (x, y) in a.coordinates().iter().zip(b.coordinates()) {
+            assert!((x - y).abs() < 1e-14, "{x} vs {y}");
+        }
+        for (k, (x, y)) in a.bodies().iter().zip(b.bodies()).enumerate() {
+            let angle_free = |b: &BodyKinematics| BodyKinematics { angle: 0.0, ..*b };
+            assert_eq!(angle_free(x), angle_free(y), "body {k}");
+            assert!((x.angle - y.angle).abs() < 1e-14, "body {k}");
+            assert_eq!(a.rotation(k).is_some(), b.rotation(k).is_some());
+            if let (Some(p), Some(q)) = (a.rotation(k), b.rotation(k)) {
+                assert_eq!(p, q, "rotation of body {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn paired_angle_increments_are_bit_for_bit_the_one_at_a_time_ones() {
+        let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let mut cfg = fb.solve_new(0.0).expect("solves");
+        let (mut fast, mut slow) = (0, 0);
+        // Steps from 1e-6 rad to 0.2 rad: small ones take the series, large ones atan2.
+        for k in 0..2000 {
+            let theta = 0.1 * k as f64 * (1.0 + (k % 7) as f64);
+            fb.solve(theta, &mut cfg).expect("solves");
+            for step in [1e-6, 1e-3, 6e-3, 0.05, 0.2] {
+                let (_, b, c, _) = fb.pins(theta + step).expect("assembles");
+                let e3 = (c - b) / fb.r3;
+                let e4 = (c - Vec2::new(fb.r1, 0.0)) / fb.r4;
+                let paired = angles_of(e3, e4, &cfg);
+                let single = (angle_slow(e3, &cfg, 2), angle_slow(e4, &cfg, 3));
+                assert_eq!(
+                    (paired.0.to_bits(), paired.1.to_bits()),
+                    (single.0.to_bits(), single.1.to_bits()),
+                    "θ = {theta}, step {step}"
+                );
+                let increment = (paired.0 - cfg.body(2).angle).abs();
+                if increment < 0.009 {
+                    fast += 1;
+                } else {
+                    slow += 1;
+                }
+            }
+        }
+        assert!(fast > 1000 && slow > 1000, "{fast} series, {slow} atan2");
+    }
+
+    #[test]
+    fn a_configuration_scribbled_on_by_another_solver_is_rewritten_in_full() {
+        let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let mut cfg = fb.solve_new(0.3).expect("solves");
+        let parts = cfg.parts_mut();
+        let junk = BodyKinematics {
+            angle: 9.0,
+            h: -7.0,
+            h_prime: 5.0,
+            origin: Vec2::new(1.0, 2.0),
+            origin_h: Vec2::new(3.0, 4.0),
+            origin_h_prime: Vec2::new(5.0, 6.0),
+        };
+        parts.bodies.fill(junk);
+        parts.q.fill(8.0);
+        parts.q_h.fill(8.0);
+        parts.q_h_prime.fill(8.0);
+        fb.solve(0.7, &mut cfg).expect("solves");
+        assert_same(&cfg, &fb.solve_new(0.7).expect("solves"));
+    }
+
+    #[test]
+    fn another_four_bar_reusing_a_configuration_gets_its_own_ground_pivot() {
+        let a = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let b = FourBar::new(0.11, 0.03, 0.09, 0.07, Assembly::Open).expect("valid");
+        let mut cfg = a.solve_new(0.5).expect("solves");
+        b.solve(0.5, &mut cfg).expect("solves");
+        assert_eq!(cfg.body(3).origin, Vec2::new(0.11, 0.0));
+        assert_same(&cfg, &b.solve_new(0.5).expect("solves"));
+        // And back, stepping on from that solution.
+        a.solve(0.501, &mut cfg).expect("solves");
+        assert_same(&cfg, &a.solve_new(0.501).expect("solves"));
     }
 }
