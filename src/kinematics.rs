@@ -229,6 +229,45 @@ impl Configuration {
         }
     }
 
+    /// Checks that this configuration has the shape of a linkage with `bodies` bodies
+    /// (the ground included) and `coordinates` coordinates, as a solver does before it
+    /// writes: a configuration made for another linkage is an error, not a panic.
+    ///
+    /// # Errors
+    /// [`Error::UnknownIndex`](crate::Error::UnknownIndex) naming `solver`, with the body
+    /// count found and expected.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::{Configuration, FourBar, Assembly, Linkage};
+    /// let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open)?;
+    /// let mut six = Configuration::new(6, 5);
+    /// assert!(fb.solve(0.0, &mut six).is_err());
+    /// assert!(fb.configuration().check_shape(4, 3, "FourBar::solve").is_ok());
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn check_shape(
+        &self,
+        bodies: usize,
+        coordinates: usize,
+        solver: &'static str,
+    ) -> crate::Result<()> {
+        if self.bodies.len() == bodies && self.q.len() == coordinates {
+            return Ok(());
+        }
+        Err(crate::Error::UnknownIndex {
+            kind: "body",
+            index: self.bodies.len(),
+            count: bodies,
+            item: format!(
+                "{solver} (a configuration of {} bodies and {} coordinates, made for another \
+                 linkage; this one has {bodies} and {coordinates})",
+                self.bodies.len(),
+                self.q.len()
+            ),
+        })
+    }
+
     /// Checks that every angle, coefficient and origin of the bodies is finite (a solver
     /// calls it before [`Self::mark_solved`], so that an overflow — a length of 1e300, say —
     /// is an error, not a configuration of infinities).

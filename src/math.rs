@@ -40,6 +40,17 @@ pub(crate) fn rotate_sc(sc: (f64, f64), v: Vec2) -> Vec2 {
 /// 1e-9 … 1e6, and the doubles next to k·π/2 up to 1e6 — of which 1.4–3.1 % of the
 /// values differ from std's by 1 ulp and none by more, and on zeros, subnormals and the
 /// limits (`math::tests::sin_cos_*`); ±0 keep their sign.
+// The reduction (`rem_pio2`, fdlibm's e_rem_pio2.c, medium case) and the kernels
+// (`kernel_sin`, `kernel_cos`: k_sin.c, k_cos.c) follow fdlibm, with its constants, under
+// its notice:
+// ====================================================
+// Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
+//
+// Developed at SunSoft, a Sun Microsystems, Inc. business.
+// Permission to use, copy, modify, and distribute this
+// software is freely granted, provided that this notice
+// is preserved.
+// ====================================================
 // Always inlined: its one caller is on a hot path, and a call costs a spill of the
 // caller's live registers.
 #[inline(always)]

@@ -128,6 +128,38 @@ fn unknown_body_is_an_unknown_index() {
     assert!(matches!(b.build(), Err(Error::Mobility { .. })));
 }
 
+/// A configuration made for another linkage is refused by every solver, closed form or
+/// generic, with the sizes found: it used to panic in the closed forms' slice copies.
+#[test]
+fn a_configuration_of_another_linkage_is_an_unknown_index() {
+    let fb = FourBar::new(0.10, 0.03, 0.09, 0.07, Assembly::Open).unwrap();
+    let sc = SliderCrank::new(0.03, 0.09, 0.01, Assembly::Open).unwrap();
+    let six = reference::watt_six_bar(0.0).unwrap().linkage;
+    let (generic, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0).unwrap();
+    let configs = [
+        fb.configuration(),
+        sc.configuration(),
+        six.configuration(),
+        linkdyn::Configuration::new(0, 0),
+    ];
+    let solvers: [&dyn Linkage; 4] = [&fb, &sc, &six, &generic];
+    for (i, l) in solvers.iter().enumerate() {
+        for (j, c) in configs.iter().enumerate() {
+            let mut c = c.clone();
+            let fits =
+                c.bodies().len() == l.body_count() && c.coordinates().len() == l.coordinate_count();
+            match l.solve(0.3, &mut c) {
+                Ok(()) => assert!(fits, "solver {i} accepted configuration {j}"),
+                Err(Error::UnknownIndex { kind, index, .. }) => {
+                    assert!(!fits, "solver {i} refused its own configuration {j}");
+                    assert_eq!((kind, index), ("body", c.bodies().len()));
+                }
+                Err(e) => panic!("solver {i}, configuration {j}: {e}"),
+            }
+        }
+    }
+}
+
 #[test]
 fn missing_or_unknown_input_is_an_unknown_index() {
     let (b, _) = four_bar_parts(Vec2::new(0.09, 0.0));

@@ -270,8 +270,8 @@ fn angle_slow(e: Vec2, config: &Configuration, body: usize) -> f64 {
 /// The N slots (bodies: 4, coordinates: 3) of a four-bar's configuration.
 ///
 /// # Panics
-/// If the configuration was not made for a four-bar (a caller's bug, as a
-/// `copy_from_slice` of the wrong length).
+/// If the configuration was not made for a four-bar: unreachable, as
+/// [`FourBar::solve`] checks the shape first.
 #[inline]
 fn slots<T, const N: usize>(s: &mut [T]) -> &mut [T; N] {
     let n = s.len();
@@ -330,6 +330,7 @@ impl Linkage for FourBar {
     }
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
+        config.check_shape(4, 3, "FourBar::solve")?;
         let (e2, b, c, (beta, q)) = self.pins(theta)?;
         let (r3, r4) = (self.r3, self.r4);
         let (inv_r3, inv_r4) = (1.0 / r3, 1.0 / r4);

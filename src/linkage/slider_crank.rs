@@ -102,6 +102,7 @@ impl Linkage for SliderCrank {
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         finite(|| "slider-crank input θ".into(), theta)?;
+        config.check_shape(4, 4, "SliderCrank::solve")?;
         let (r, l, e) = (self.crank, self.rod, self.offset);
         let (st, ct) = theta.sin_cos();
         let b = Vec2::new(r * ct, r * st);
