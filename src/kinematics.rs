@@ -279,6 +279,33 @@ impl Configuration {
         self.branch_sign = sign;
     }
 
+    /// Whether the cached rotations are valid.
+    pub(crate) fn rotations_are_valid(&self) -> bool {
+        self.rotations_valid
+    }
+
+    /// The cached (sin φ, cos φ) of every body, valid or not (see
+    /// [`Self::rotations_are_valid`]).
+    pub(crate) fn rotations_raw(&self) -> &[(f64, f64)] {
+        &self.rotations
+    }
+
+    /// Everything a solver writes, in one borrow: bodies, q, q′, q″ and the rotations
+    /// (marked valid; fill them all). Call [`Self::mark_solved`] when done.
+    pub(crate) fn solver_parts_mut(&mut self) -> (ConfigurationParts<'_>, &mut [(f64, f64)]) {
+        self.rotations_valid = true;
+        self.solver = 0;
+        (
+            ConfigurationParts {
+                bodies: &mut self.bodies,
+                q: &mut self.q,
+                q_h: &mut self.q_h,
+                q_h_prime: &mut self.q_h_prime,
+            },
+            &mut self.rotations,
+        )
+    }
+
     /// The cached (sin φ, cos φ) of body `index`, if valid.
     pub(crate) fn rotation(&self, index: usize) -> Option<(f64, f64)> {
         self.rotations_valid.then(|| self.rotations[index])

@@ -106,6 +106,33 @@ impl Motion {
     }
 }
 
+/// A pivot of a dyad on a known body: a fixed point when that body is the base (whose
+/// pose relative to itself is the identity), so nothing is computed for it per solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Anchor {
+    Fixed(Vec2),
+    On { body: usize, local: Vec2 },
+}
+
+impl Anchor {
+    fn new(body: usize, local: Vec2, base: usize) -> Anchor {
+        if body == base {
+            Anchor::Fixed(local)
+        } else {
+            Anchor::On { body, local }
+        }
+    }
+
+    /// Position and first and second θ-derivatives, relative to the base.
+    #[inline]
+    fn motion(&self, rel: &[Motion]) -> (Vec2, Vec2, Vec2) {
+        match *self {
+            Anchor::Fixed(p) => (p, Vec2::zeros(), Vec2::zeros()),
+            Anchor::On { body, local } => rel[body].point(local),
+        }
+    }
+}
+
 /// The input body's pose relative to the base.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum InputStep {
@@ -132,35 +159,37 @@ enum InputStep {
 /// One dyad of the sequence. X and Y are the unknown bodies, C their common revolute.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum DyadStep {
-    /// X pinned at P (point `pa` of known body `a`), Y at Q (point `pb` of known body
-    /// `b`); |PC| = l1, |QC| = l2.
+    /// X pinned at P (`pa`), Y at Q (`pb`); |PC| = l1, |QC| = l2. `ex`, `ey` are the
+    /// local unit vectors from P to C on X and from Q to C on Y divided by l1 and l2 (so
+    /// that (C − P)·`ex` is cos φ_X); `half_k` = (l1² − l2²)/2, `l1_sq` = l1²,
+    /// `inv_l1l2` = 1/(l1·l2): what the closed form needs, computed once.
     Rrr {
         x: usize,
         y: usize,
-        a: usize,
-        pa: Vec2,
-        b: usize,
-        pb: Vec2,
+        pa: Anchor,
+        pb: Anchor,
         x_c: Vec2,
         ex: Vec2,
         y_c: Vec2,
         ey: Vec2,
         l1: f64,
         l2: f64,
+        l1_sq: f64,
+        half_k: f64,
+        inv_l1l2: f64,
         /// Sign of (Q − P) × (C − P) in the first assembly.
         sigma: f64,
         loop_index: usize,
         /// Whether the reduced Newton needs the bodies' angles on the way.
         angles: bool,
     },
-    /// X pinned at P (point `pa` of known body `a`), |PC| = l1; Y keeps the angle
-    /// φ_B + δ of known body `b` and C = K + R_Y·v + s·R_Y·w with K the point `k` of b and
-    /// s the slide q[`q`].
+    /// X pinned at P (`pa`), |PC| = l1; Y keeps the angle φ_B + δ of known body `b` and
+    /// C = K + R_Y·v + s·R_Y·w with K the point `k` of b and s the slide q[`q`]. `ex` as
+    /// for [`DyadStep::Rrr`] (divided by l1).
     Rrp {
         x: usize,
         y: usize,
-        a: usize,
-        pa: Vec2,
+        pa: Anchor,
         x_c: Vec2,
         ex: Vec2,
         l1: f64,
@@ -432,16 +461,17 @@ impl Plan {
                             DyadStep::Rrr {
                                 x,
                                 y,
-                                a: xa.body,
-                                pa: xa.p0,
-                                b: yb.body,
-                                pb: yb.p0,
+                                pa: Anchor::new(xa.body, xa.p0, base),
+                                pb: Anchor::new(yb.body, yb.p0, base),
                                 x_c,
-                                ex,
+                                ex: ex / l1,
                                 y_c,
-                                ey: (y_c - ym.p0) / l2,
+                                ey: (y_c - ym.p0) / (l2 * l2),
                                 l1,
                                 l2,
+                                l1_sq: l1 * l1,
+                                half_k: 0.5 * (l1 * l1 - l2 * l2),
+                                inv_l1l2: 1.0 / (l1 * l2),
                                 sigma,
                                 loop_index,
                                 angles: false,
@@ -491,10 +521,9 @@ impl Plan {
                             DyadStep::Rrp {
                                 x,
                                 y,
-                                a: xa.body,
-                                pa: xa.p0,
+                                pa: Anchor::new(xa.body, xa.p0, base),
                                 x_c,
-                                ex,
+                                ex: ex / l1,
                                 l1,
                                 b,
                                 k,
@@ -700,70 +729,109 @@ impl Plan {
         }
     }
 
-    /// Solves at `theta` into `cfg`, whose bodies hold the previous solution at
-    /// `cfg.theta()` and whose q holds the predicted coordinates if `predicted`, else the
-    /// previous ones (the prediction is then made here). `cfg` is written only on success.
+    /// Solves at `theta` into `cfg`, which holds the previous solution at `cfg.theta()`
+    /// (the Taylor prediction from it is made here). `cfg` is written only on success (and
+    /// invalidated on a non-finite result).
     pub(super) fn solve(
         &self,
         cx: &Context<'_>,
         theta: f64,
         cfg: &mut Configuration,
         s: &mut DyadScratch,
-        predicted: bool,
+    ) -> Result<()> {
+        self.solve_scratch(cx, theta, cfg, s)?;
+        self.commit(theta, cfg, s);
+        Ok(())
+    }
+
+    /// As [`Self::solve`], but the solution stays in the scratch (its q for
+    /// [`Self::scratch_coordinates`]) until [`Self::commit`]: `cfg` is only read, except that a
+    /// non-finite result invalidates it.
+    pub(super) fn solve_scratch(
+        &self,
+        cx: &Context<'_>,
+        theta: f64,
+        cfg: &mut Configuration,
+        s: &mut DyadScratch,
     ) -> Result<()> {
         let dt = theta - cfg.theta();
         self.cluster_motion(cx, theta, s)?;
-        match &self.reduced {
-            None => {
-                // The base is the ground: relative is absolute.
-                for &b in &self.cluster {
-                    s.abs[b] = s.rel[b];
-                }
-            }
-            Some(r) => self.reduced_newton(cx, r, theta, cfg, s)?,
+        if let Some(r) = &self.reduced {
+            self.reduced_newton(cx, r, theta, cfg, s)?;
         }
         // Angles not needed on the way: from the rotation, as an increment on the previous
         // solution when there is one (no atan2 of a full angle), then onto the branch of
-        // the predicted q.
-        for b in 1..cx.n_bodies {
-            let m = &mut s.abs[b];
-            let mut pred = cfg.coordinates()[b - 1];
-            if !predicted {
-                let (d1, d2) = (cfg.coordinates_h()[b - 1], cfg.coordinates_h_prime()[b - 1]);
-                pred += d1 * dt + 0.5 * d2 * dt * dt;
-            }
+        // the predicted q. One pass over the bodies, which also tests them for finiteness.
+        let DyadScratch {
+            rel,
+            abs,
+            q,
+            qh,
+            qhh,
+            ..
+        } = s;
+        // Without a reduced Newton the base is the ground: relative is absolute.
+        let src: &mut [Motion] = if self.reduced.is_none() { rel } else { abs };
+        let incremental = cfg.is_solved() && cfg.rotations_are_valid();
+        let previous = cfg.bodies().iter().zip(cfg.rotations_raw()).skip(1);
+        let rates = cfg
+            .coordinates()
+            .iter()
+            .zip(cfg.coordinates_h())
+            .zip(cfg.coordinates_h_prime());
+        let out = q.iter_mut().zip(qh.iter_mut()).zip(qhh.iter_mut());
+        let mut zero = 0.0;
+        for (((m, (prev, &(s0, c0))), ((&q0, &d1), &d2)), ((q, qh), qhh)) in
+            src.iter_mut().skip(1).zip(previous).zip(rates).zip(out)
+        {
+            let pred = q0 + (d1 * dt + 0.5 * d2 * dt * dt);
             if m.angle.is_nan() {
-                m.angle = match cfg.rotation(b) {
-                    Some((s0, c0)) if cfg.is_solved() => {
-                        let prev = cfg.body(b).angle;
-                        prev + small_atan2(m.s * c0 - m.c * s0, m.c * c0 + m.s * s0)
-                    }
-                    _ => m.s.atan2(m.c),
+                m.angle = if incremental {
+                    prev.angle + small_atan2(m.s * c0 - m.c * s0, m.c * c0 + m.s * s0)
+                } else {
+                    m.s.atan2(m.c)
                 };
             }
             m.angle = pred + wrap(m.angle - pred);
+            (*q, *qh, *qhh) = (m.angle, m.h, m.hp);
+            // x·0 is 0 for a finite x, NaN otherwise (a sum of the values could overflow).
+            let v = m.o * 0.0 + m.oh * 0.0 + m.ohp * 0.0;
+            zero += (m.angle * 0.0 + m.h * 0.0) + (m.hp * 0.0 + v.x) + v.y;
         }
-        let parts = cfg.parts_mut();
-        parts.bodies[0] = BodyKinematics::default();
-        for b in 1..cx.n_bodies {
-            let m = &s.abs[b];
-            parts.bodies[b] = m.kinematics();
-            s.q[b - 1] = m.angle;
-            s.qh[b - 1] = m.h;
-            s.qhh[b - 1] = m.hp;
+        if zero != 0.0 {
+            cfg.invalidate();
+            return Err(Error::NonFinite {
+                what: "kinematic coefficients",
+                t: f64::NAN,
+                theta,
+                omega: f64::NAN,
+            });
+        }
+        Ok(())
+    }
+
+    /// Writes the solution that [`Self::solve_scratch`] left in `s` into `cfg`.
+    pub(super) fn commit(&self, theta: f64, cfg: &mut Configuration, s: &DyadScratch) {
+        let src = if self.reduced.is_none() {
+            &s.rel
+        } else {
+            &s.abs
+        };
+        let (parts, rotations) = cfg.solver_parts_mut();
+        // Entry 0 of `src` is the ground (the identity).
+        for ((k, r), m) in parts.bodies.iter_mut().zip(rotations.iter_mut()).zip(src) {
+            *k = m.kinematics();
+            *r = (m.s, m.c);
         }
         parts.q.copy_from_slice(&s.q);
         parts.q_h.copy_from_slice(&s.qh);
         parts.q_h_prime.copy_from_slice(&s.qhh);
-        for (r, m) in cfg.rotations_mut().iter_mut().zip(&s.abs) {
-            *r = (m.s, m.c);
-        }
-        if let Err(e) = cfg.check_finite(theta) {
-            cfg.invalidate();
-            return Err(e);
-        }
         cfg.mark_solved(theta);
-        Ok(())
+    }
+
+    /// The dependent coordinates q of the solution in the scratch.
+    pub(super) fn scratch_coordinates<'a>(&self, s: &'a DyadScratch) -> &'a [f64] {
+        &s.q
     }
 
     /// Poses and coefficients of the cluster relative to the base, and the cluster's
@@ -821,9 +889,7 @@ impl Plan {
                 DyadStep::Rrr {
                     x,
                     y,
-                    a,
                     pa,
-                    b,
                     pb,
                     x_c,
                     ex,
@@ -831,49 +897,63 @@ impl Plan {
                     ey,
                     l1,
                     l2,
+                    l1_sq,
+                    half_k,
+                    inv_l1l2,
                     sigma,
                     loop_index,
                     angles,
                 } => {
-                    let (p, p1, p2) = s.rel[a].point(pa);
-                    let (q, q1, q2) = s.rel[b].point(pb);
+                    let (p, p1, p2) = pa.motion(&s.rel);
+                    let (q, q1, q2) = pb.motion(&s.rel);
+                    // C = P + α·d + β·d⊥ with d = Q − P: one division and one root.
                     let d = q - p;
-                    let len = d.norm();
-                    let gap = (len - (l1 + l2)).max((l1 - l2).abs() - len);
-                    if gap > cx.tolerance * cx.scale || !(len > 0.0) {
-                        return Err(Error::ClosureFailed {
-                            theta,
-                            loop_index,
-                            residual: gap.max(0.0),
-                            iterations: 0,
-                        });
+                    let dd = d.norm_squared();
+                    let inv = 1.0 / dd;
+                    let alpha = 0.5 + half_k * inv;
+                    let beta2 = l1_sq * inv - alpha * alpha;
+                    if !(dd > 0.0 && beta2 >= 0.0) {
+                        let len = dd.sqrt();
+                        let gap = (len - (l1 + l2)).max((l1 - l2).abs() - len);
+                        if gap > cx.tolerance * cx.scale || !(len > 0.0) {
+                            return Err(Error::ClosureFailed {
+                                theta,
+                                loop_index,
+                                residual: gap.max(0.0),
+                                iterations: 0,
+                            });
+                        }
                     }
-                    let xa = (len * len + l1 * l1 - l2 * l2) / (2.0 * len);
-                    let ya = (l1 * l1 - xa * xa).max(0.0).sqrt();
-                    let c = p + d * (xa / len) + perp(d) * (sigma * ya / len);
-                    let (av, bv) = (c - p, c - q);
-                    let sin_t = cross(av, bv) / (l1 * l2);
-                    let condition = 1.0 / sin_t.abs();
-                    if !(condition <= cx.singular_ratio) {
+                    let beta = sigma * beta2.max(0.0).sqrt();
+                    let av = d * alpha + perp(d) * beta;
+                    let c = p + av;
+                    let bv = c - q;
+                    // (C − P) × (C − Q) = β·|d|² = l1·l2·sin(transmission angle).
+                    let cr = beta * dd;
+                    let sin_t = cr.abs() * inv_l1l2;
+                    if !(sin_t * cx.singular_ratio >= 1.0) {
                         return Err(Error::Singular {
                             theta,
-                            condition,
+                            condition: 1.0 / sin_t,
                             limit: cx.singular_ratio,
                             loop_index,
                         });
                     }
-                    let (c1, c2) = (perp(av), -perp(bv));
-                    let (wx, wy) = solve2(c1, c2, q1 - p1);
-                    let (ax, ay) = solve2(c1, c2, q2 - p2 + av * (wx * wx) - bv * (wy * wy));
-                    let cd = p1 + c1 * wx;
-                    let cdd = p2 + c1 * ax - av * (wx * wx);
-                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax, angles);
-                    s.rel[y] = dyad_body(bv / l2, ey, y_c, c, cd, cdd, wy, ay, angles);
+                    // [C − P]⊥·ω_X − [C − Q]⊥·ω_Y = r, solved by dotting with C − Q, C − P.
+                    let inv_cr = 1.0 / cr;
+                    let r1 = q1 - p1;
+                    let (wx, wy) = (r1.dot(&bv) * inv_cr, r1.dot(&av) * inv_cr);
+                    let r2 = q2 - p2 + av * (wx * wx) - bv * (wy * wy);
+                    let (ax, ay) = (r2.dot(&bv) * inv_cr, r2.dot(&av) * inv_cr);
+                    let pav = perp(av);
+                    let cd = p1 + pav * wx;
+                    let cdd = p2 + pav * ax - av * (wx * wx);
+                    s.rel[x] = dyad_body(av, ex, x_c, c, cd, cdd, wx, ax, angles);
+                    s.rel[y] = dyad_body(bv, ey, y_c, c, cd, cdd, wy, ay, angles);
                 }
                 DyadStep::Rrp {
                     x,
                     y,
-                    a,
                     pa,
                     x_c,
                     ex,
@@ -889,7 +969,7 @@ impl Plan {
                     loop_index,
                     angles,
                 } => {
-                    let (p, p1, p2) = s.rel[a].point(pa);
+                    let (p, p1, p2) = pa.motion(&s.rel);
                     let mb = s.rel[b];
                     let (k0, k1, k2) = mb.point(k);
                     let (sy, cy) = (
@@ -943,7 +1023,7 @@ impl Plan {
                         solve2(c1, c2, g2 + u1 * (2.0 * s1) + u2 * sl - p2 + av * (wx * wx));
                     let cd = p1 + c1 * wx;
                     let cdd = p2 + c1 * ax - av * (wx * wx);
-                    s.rel[x] = dyad_body(av / l1, ex, x_c, c, cd, cdd, wx, ax, angles);
+                    s.rel[x] = dyad_body(av, ex, x_c, c, cd, cdd, wx, ax, angles);
                     let ryc = my.rot(y_c);
                     s.rel[y] = Motion {
                         o: c - ryc,
@@ -971,15 +1051,20 @@ impl Plan {
         s: &mut DyadScratch,
     ) -> Result<()> {
         let scale = self.scale;
-        // Predicted start: angles from cfg.q (predicted), origins by Taylor from cfg.
+        // Predicted start: angles and slides, and origins, by Taylor from cfg.
         let dt = theta - cfg.theta();
         let predict = |b: usize| {
             let k = cfg.body(b);
             k.origin + k.origin_h * dt + k.origin_h_prime * (0.5 * dt * dt)
         };
-        let q_pred = cfg.coordinates();
+        let (q0, d1, d2) = (
+            cfg.coordinates(),
+            cfg.coordinates_h(),
+            cfg.coordinates_h_prime(),
+        );
+        let q_pred = |i: usize| q0[i] + (d1[i] * dt + 0.5 * d2[i] * dt * dt);
         for nd in &r.nodes {
-            s.z[nd.angle_col] = q_pred[nd.body - 1];
+            s.z[nd.angle_col] = q_pred(nd.body - 1);
             if let Some(oc) = nd.origin_col {
                 let o = predict(nd.body);
                 s.z[oc] = o.x / scale;
@@ -987,7 +1072,7 @@ impl Plan {
             }
         }
         for &(q, col) in &r.slides {
-            s.z[col] = q_pred[q];
+            s.z[col] = q_pred(q);
         }
         let tol = cx.tolerance;
         let mut z = std::mem::take(&mut s.z);
@@ -1052,7 +1137,7 @@ impl Plan {
             });
         }
         // s.abs holds the positions at z (the last residual evaluated z). First order.
-        self.set_rates(cx, r, &z, None, None, s);
+        self.set_rates(cx, r, None, None, s);
         self.rate_residual(cx, r, s, 1);
         for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
             *x = -y;
@@ -1061,14 +1146,14 @@ impl Plan {
         let z1 = std::mem::take(&mut s.z_try);
         let mut z1 = z1;
         z1.copy_from_slice(&s.rhs);
-        self.set_rates(cx, r, &z, Some(&z1), None, s);
+        self.set_rates(cx, r, Some(&z1), None, s);
         self.rate_residual(cx, r, s, 2);
         for (x, y) in s.rhs.iter_mut().zip(&s.resid) {
             *x = -y;
         }
         s.lu.solve(&mut s.rhs, &mut s.tmp);
         let z2 = std::mem::take(&mut s.rhs);
-        self.set_rates(cx, r, &z, Some(&z1), Some(&z2), s);
+        self.set_rates(cx, r, Some(&z1), Some(&z2), s);
         // Every cluster body, absolute.
         let base = s.abs[self.base];
         for &b in &self.cluster {
@@ -1159,19 +1244,18 @@ impl Plan {
     }
 
     /// Rates of the reduced unknowns (z′, z″; `None` = zero) with the cluster's relative
-    /// motion, into `s.abs`, `s.qh`, `s.qhh`.
+    /// motion, into `s.abs`, `s.qh`, `s.qhh`, at the positions already in `s.abs` and `s.q`
+    /// (those of the last residual evaluated, the solution's).
     fn set_rates(
         &self,
         cx: &Context<'_>,
         r: &Reduced,
-        z: &[f64],
         z1: Option<&[f64]>,
         z2: Option<&[f64]>,
         s: &mut DyadScratch,
     ) {
         let scale = self.scale;
         let get = |v: Option<&[f64]>, i: usize| v.map_or(0.0, |v| v[i]);
-        self.set_positions(cx, r, z, s);
         for &(q, col) in &r.slides {
             s.qh[q] = get(z1, col);
             s.qhh[q] = get(z2, col);
@@ -1364,8 +1448,9 @@ fn z_back(s: &mut DyadScratch, z: Vec<f64>) {
     s.z = z;
 }
 
-/// A dyad body from the world unit vector `u` along its local unit `e`, its point `local_c`
-/// at C, and C's motion; ω and α are its angular rate and acceleration per θ.
+/// A dyad body from the world vector `u` along its local vector `e` (|u|·|e| = 1: the arm
+/// from its pivot to C and that arm's local unit divided by its length), its point
+/// `local_c` at C, and C's motion; ω and α are its angular rate and acceleration per θ.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn dyad_body(

@@ -867,14 +867,6 @@ impl PlanarLinkage {
         self.structural().is_some()
     }
 
-    /// Solves at `theta` from the predicted q in `cfg` by the method in force.
-    fn solve_point(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
-        match (self.structural(), s.dyad.as_mut()) {
-            (Some(plan), Some(ds)) => plan.solve(&self.context(), theta, cfg, ds, true),
-            _ => self.newton(theta, cfg, s),
-        }
-    }
-
     /// The loops found from the topology: for each, the index of its cut joint.
     pub fn loop_joints(&self) -> Vec<JointId> {
         self.loops.iter().map(|l| JointId(l.cut_joint)).collect()
@@ -1232,35 +1224,78 @@ impl PlanarLinkage {
         s: &mut Scratch,
         depth: usize,
     ) -> Result<()> {
+        let t0 = cfg.theta();
+        let dt = theta - t0;
+        let outcome;
+        let jump;
         if let (Some(plan), Some(ds)) = (self.structural(), s.dyad.as_mut()) {
+            let cx = self.context();
             if plan.is_closed_form() {
                 // Exact at any θ, branch explicit, and `cfg` untouched on failure: no
                 // copy of the previous solution, no prediction written, no halving.
-                return plan.solve(&self.context(), theta, cfg, ds, false);
+                return plan.solve(&cx, theta, cfg, ds);
+            }
+            // The solution waits in the scratch until the branch check has passed: `cfg`
+            // still holds the previous one, so a halving needs no copy of it.
+            outcome = plan.solve_scratch(&cx, theta, cfg, ds);
+            let sign = cfg.branch_sign();
+            jump = match outcome {
+                Ok(()) => {
+                    let before = (
+                        cfg.coordinates(),
+                        cfg.coordinates_h(),
+                        cfg.coordinates_h_prime(),
+                    );
+                    let after = plan.scratch_coordinates(ds);
+                    let j = self.branch_check(theta, dt, before, (sign, sign), after);
+                    if j.is_none() {
+                        plan.commit(theta, cfg, ds);
+                        return Ok(());
+                    }
+                    j
+                }
+                Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
+                    theta,
+                    loop_index: 0,
+                    residual: f64::NAN,
+                    iterations: 0,
+                }),
+                Err(e) => return Err(e),
+            };
+        } else {
+            prev.clone_from(cfg);
+            let rates = prev.coordinates_h().iter().zip(prev.coordinates_h_prime());
+            for (q, (d1, d2)) in cfg.coordinates_mut()[..self.n_q].iter_mut().zip(rates) {
+                *q += d1 * dt + 0.5 * d2 * dt * dt;
+            }
+            outcome = self.newton(theta, cfg, s);
+            jump = match outcome {
+                Ok(()) => self.branch_check(
+                    theta,
+                    dt,
+                    (
+                        prev.coordinates(),
+                        prev.coordinates_h(),
+                        prev.coordinates_h_prime(),
+                    ),
+                    (prev.branch_sign(), cfg.branch_sign()),
+                    cfg.coordinates(),
+                ),
+                Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
+                    theta,
+                    loop_index: 0,
+                    residual: f64::NAN,
+                    iterations: 0,
+                }),
+                Err(e) => return Err(e),
+            };
+            if jump.is_some() {
+                cfg.clone_from(prev);
             }
         }
-        let t0 = cfg.theta();
-        let dt = theta - t0;
-        prev.clone_from(cfg);
-        let rates = prev.coordinates_h().iter().zip(prev.coordinates_h_prime());
-        for (q, (d1, d2)) in cfg.coordinates_mut()[..self.n_q].iter_mut().zip(rates) {
-            *q += d1 * dt + 0.5 * d2 * dt * dt;
-        }
-        let outcome = self.solve_point(theta, cfg, s);
-        let jump = match outcome {
-            Ok(()) => self.branch_check(theta, dt, prev, cfg),
-            Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
-                theta,
-                loop_index: 0,
-                residual: f64::NAN,
-                iterations: 0,
-            }),
-            Err(e) => return Err(e),
-        };
         match jump {
             None => Ok(()),
             Some(e) => {
-                cfg.clone_from(prev);
                 if depth >= 12 {
                     outcome?;
                     return Err(self.dead_point_or(e, theta, s));
@@ -1295,16 +1330,16 @@ impl PlanarLinkage {
         }
     }
 
+    /// A jump of the solution q1 away from the Taylor prediction from (q0, q0′, q0″) over
+    /// `dt`, or a change of the sign of det Φ_q (s0 → s1).
     fn branch_check(
         &self,
         theta: f64,
         dt: f64,
-        prev: &Configuration,
-        cfg: &Configuration,
+        (q0, d1, d2): (&[f64], &[f64], &[f64]),
+        (s0, s1): (f64, f64),
+        q1: &[f64],
     ) -> Option<Error> {
-        let (q0, q1) = (prev.coordinates(), cfg.coordinates());
-        let (d1, d2) = (prev.coordinates_h(), prev.coordinates_h_prime());
-        let (s0, s1) = (prev.branch_sign(), cfg.branch_sign());
         if s0 != 0.0 && s1 != 0.0 && s0 != s1 {
             // det Φ_q changed sign: the solution crossed a singular position, onto the
             // mirror assembly, even if its Taylor prediction looked plausible (near a
