@@ -10,6 +10,7 @@ use crate::math::{perp, rotate, Vec2};
 
 /// Pose of one body and its kinematic coefficients at a solved configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
 pub struct BodyKinematics {
     /// Angle φ of the body's local x axis from the ground x axis, rad.
     pub angle: f64,
@@ -277,6 +278,11 @@ impl Configuration {
 
     pub(crate) fn set_branch_sign(&mut self, sign: f64) {
         self.branch_sign = sign;
+    }
+
+    /// The cached (sin φ, cos φ) of every body, if valid.
+    pub(crate) fn rotations(&self) -> Option<&[(f64, f64)]> {
+        self.rotations_valid.then_some(&self.rotations[..])
     }
 
     /// Whether the cached rotations are valid.

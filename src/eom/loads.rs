@@ -21,6 +21,23 @@ pub struct LoadContext<'a> {
     pub config: &'a Configuration,
     /// Mass properties of every body, by body index.
     pub masses: &'a [MassProperties],
+    /// Σ mᵢ·h_gᵢ over the bodies, kg·m per unit input (the mechanism's linear momentum
+    /// per unit θ̇), when the caller has already summed it — [`GeneralisedEom::terms`]
+    /// does, with I and C — else `None`, and a load that needs it sums it itself.
+    ///
+    /// [`GeneralisedEom::terms`]: crate::GeneralisedEom::terms
+    pub momentum_h: Option<Vec2>,
+}
+
+impl LoadContext<'_> {
+    /// Σ mᵢ·h_gᵢ, kg·m per unit input: [`Self::momentum_h`], or summed over the bodies
+    /// now, in body order (the same sum as the one [`GeneralisedEom::terms`] hands over).
+    ///
+    /// [`GeneralisedEom::terms`]: crate::GeneralisedEom::terms
+    pub fn momentum_coefficient(&self) -> Vec2 {
+        self.momentum_h
+            .unwrap_or_else(|| crate::eom::momentum_h(self.config, self.masses))
+    }
 }
 
 /// A force and a couple on one body, as a load applies them: the force `force` (N, ground
@@ -337,12 +354,8 @@ impl Gravity {
 
 impl Load for Gravity {
     fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
-        ctx.masses
-            .iter()
-            .enumerate()
-            .skip(1)
-            .map(|(k, m)| m.mass * self.g.dot(&ctx.config.point(k, m.cg).h))
-            .sum()
+        // Σ mᵢ g·h_gᵢ = g·Σ mᵢ h_gᵢ: the sum comes with I and C from the EOM.
+        self.g.dot(&ctx.momentum_coefficient())
     }
     fn potential(&self, config: &Configuration, masses: &[MassProperties]) -> Option<f64> {
         Some(

@@ -16,8 +16,9 @@ pub use mass::MassProperties;
 pub use tabulated::{TableErrors, TableOptions, TabulatedEom, TabulatedSystem};
 
 use crate::error::Error;
-use crate::kinematics::Configuration;
+use crate::kinematics::{BodyKinematics, Configuration, PointKinematics};
 use crate::linkage::Linkage;
+use crate::math::Vec2;
 use crate::Result;
 
 /// I, C and M at one state, and the acceleration they give.
@@ -186,7 +187,7 @@ impl<L: Linkage> GeneralisedEom<L> {
     /// As [`Self::terms`], without the solve.
     pub fn terms_at(&self, t: f64, omega: f64, config: &Configuration) -> Result<Terms> {
         let theta = config.theta();
-        let (inertia, centripetal) = self.inertia_terms(config);
+        let (inertia, centripetal, momentum_h) = inertia_sums(config, &self.masses);
         if !(inertia > 0.0) {
             return Err(Error::NonPositiveInertia { theta, inertia });
         }
@@ -198,7 +199,11 @@ impl<L: Linkage> GeneralisedEom<L> {
                 omega,
             });
         }
-        let moment = self.moment(t, omega, config);
+        let ctx = LoadContext {
+            momentum_h: Some(momentum_h),
+            ..self.context(t, omega, config)
+        };
+        let moment: f64 = self.loads.iter().map(|l| l.generalised(&ctx)).sum();
         if !moment.is_finite() {
             return Err(Error::NonFinite {
                 what: "generalised moment",
@@ -212,17 +217,7 @@ impl<L: Linkage> GeneralisedEom<L> {
 
     /// (I, C) at a solved configuration.
     pub fn inertia_terms(&self, config: &Configuration) -> (f64, f64) {
-        let mut i = 0.0;
-        let mut c = 0.0;
-        for (k, (m, b)) in self.masses.iter().zip(config.bodies()).enumerate().skip(1) {
-            if m.mass != 0.0 {
-                let p = config.point(k, m.cg);
-                i += m.mass * p.h.norm_squared();
-                c += m.mass * p.h.dot(&p.h_prime);
-            }
-            i += m.inertia * b.h * b.h;
-            c += m.inertia * b.h * b.h_prime;
-        }
+        let (i, c, _) = inertia_sums(config, &self.masses);
         (i, c)
     }
 
@@ -240,6 +235,7 @@ impl<L: Linkage> GeneralisedEom<L> {
             omega,
             config,
             masses: &self.masses,
+            momentum_h: None,
         }
     }
 
@@ -271,4 +267,40 @@ impl<L: Linkage> GeneralisedEom<L> {
             *o = l.non_conservative(&ctx, has_v);
         }
     }
+}
+
+/// I = Σ mᵢ|h_gᵢ|² + Jᵢhᵢ², C = Σ mᵢ h_gᵢ·h_gᵢ′ + Jᵢhᵢhᵢ′ and Σ mᵢh_gᵢ in one pass over the
+/// bodies (the ground, entry 0, skipped), with the solver's rotations when it kept them.
+fn inertia_sums(config: &Configuration, masses: &[MassProperties]) -> (f64, f64, Vec2) {
+    let mut i = 0.0;
+    let mut c = 0.0;
+    let mut mh = Vec2::zeros();
+    let mut add = |m: &MassProperties, b: &BodyKinematics, p: Option<PointKinematics>| {
+        if let Some(p) = p {
+            i += m.mass * p.h.norm_squared();
+            c += m.mass * p.h.dot(&p.h_prime);
+            mh += p.h * m.mass;
+        }
+        i += m.inertia * b.h * b.h;
+        c += m.inertia * b.h * b.h_prime;
+    };
+    let bodies = masses.iter().zip(config.bodies()).skip(1);
+    match config.rotations() {
+        Some(rotations) => {
+            for ((m, b), &r) in bodies.zip(&rotations[1..]) {
+                add(m, b, (m.mass != 0.0).then(|| b.point_rotated(r, m.cg)));
+            }
+        }
+        None => {
+            for (m, b) in bodies {
+                add(m, b, (m.mass != 0.0).then(|| b.point(m.cg)));
+            }
+        }
+    }
+    (i, c, mh)
+}
+
+/// Σ mᵢ·h_gᵢ over the bodies, kg·m per unit input, in the order of [`inertia_sums`].
+pub(crate) fn momentum_h(config: &Configuration, masses: &[MassProperties]) -> Vec2 {
+    inertia_sums(config, masses).2
 }

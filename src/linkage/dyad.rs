@@ -28,17 +28,19 @@ use crate::Result;
 use std::f64::consts::PI;
 
 /// Pose of a body (relative to the base, or absolute) with its first and second
-/// θ-derivatives; the rotation is kept as (sin φ, cos φ).
+/// θ-derivatives; the rotation is kept as (sin φ, cos φ). The first nine numbers are laid
+/// out as a [`BodyKinematics`] is, so that writing one out is a block copy.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub(super) struct Motion {
     angle: f64,
-    s: f64,
-    c: f64,
-    o: Vec2,
     h: f64,
     hp: f64,
+    o: Vec2,
     oh: Vec2,
     ohp: Vec2,
+    s: f64,
+    c: f64,
 }
 
 impl Default for Motion {
@@ -646,6 +648,9 @@ impl Plan {
             let mut slides = Vec::new();
             let mut rows = 0;
             let mut touched = Vec::new();
+            // Of those, the ones whose angle the equations read: sides of a prismatic pair
+            // (its angle row) and bodies in a slide λ(q) (a rolling contact's arc).
+            let mut angled = Vec::new();
             let mut eq_joints = Vec::new();
             for &j in &rest_joints {
                 let jt = &joints[j];
@@ -659,21 +664,35 @@ impl Plan {
                     }
                 }
                 for sd in &jt.sides {
-                    let mut add = |b: usize| {
-                        if b != 0 && known[b] && b != base && !touched.contains(&b) {
-                            touched.push(b);
+                    let mut add = |b: usize, angle: bool| {
+                        if b != 0 && known[b] && b != base {
+                            if !touched.contains(&b) {
+                                touched.push(b);
+                            }
+                            if angle && !angled.contains(&b) {
+                                angled.push(b);
+                            }
                         }
                     };
-                    add(sd.body);
+                    add(sd.body, jt.prismatic.is_some());
                     for &(qi, _) in &sd.lambda.terms[..sd.lambda.len] {
                         if qi < n_angles {
-                            add(qi + 1);
+                            add(qi + 1, true);
                         }
                     }
                 }
             }
             if rows != col {
                 return None;
+            }
+            // The reduced Newton reads those angles on the way: their dyads keep them
+            // (the others' come from the rotations at the end).
+            for st in &mut steps {
+                match st {
+                    DyadStep::Rrr { x, y, angles, .. } | DyadStep::Rrp { x, y, angles, .. } => {
+                        *angles = angled.contains(x) || angled.contains(y);
+                    }
+                }
             }
             Some(Reduced {
                 nodes,
@@ -684,17 +703,6 @@ impl Plan {
                 n: col,
             })
         };
-        // The reduced Newton reads the angles of the cluster bodies it touches (angle rows
-        // of prismatic pairs, rolling contacts): their dyads keep them.
-        if let Some(r) = &reduced {
-            for st in &mut steps {
-                match st {
-                    DyadStep::Rrr { x, y, angles, .. } | DyadStep::Rrp { x, y, angles, .. } => {
-                        *angles = r.touched.contains(x) || r.touched.contains(y);
-                    }
-                }
-            }
-        }
         Some(Plan {
             base,
             input,

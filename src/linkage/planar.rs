@@ -118,6 +118,16 @@ impl SolverOptions {
     /// assert!(nan.validate().is_err());
     /// ```
     pub fn validate(&self) -> Result<()> {
+        let ok = |x: f64| x.is_finite() && x > 0.0;
+        if ok(self.tolerance)
+            && ok(self.singular_ratio)
+            && ok(self.max_step)
+            && ok(self.branch_tolerance)
+            && self.max_iterations != 0
+        {
+            // Every solve checks: the common case without building an error.
+            return Ok(());
+        }
         positive(|| "solver options: tolerance".into(), self.tolerance)?;
         positive(
             || "solver options: singular_ratio".into(),
@@ -1197,21 +1207,15 @@ impl PlanarLinkage {
             });
         }
         let steps = steps as usize;
-        let mut prev = s.prev.take().unwrap_or_else(|| cfg.clone());
-        let mut result = Ok(());
         for k in 1..=steps {
             let target = if k == steps {
                 theta
             } else {
                 start + span * (k as f64 / steps as f64)
             };
-            if let Err(e) = self.step_to(target, cfg, &mut prev, s, 0) {
-                result = Err(e);
-                break;
-            }
+            self.step_to(target, cfg, s, 0)?;
         }
-        s.prev = Some(prev);
-        result
+        Ok(())
     }
 
     /// One continuation step from the solution in `cfg` to `theta`, halving on a
@@ -1220,7 +1224,6 @@ impl PlanarLinkage {
         &self,
         theta: f64,
         cfg: &mut Configuration,
-        prev: &mut Configuration,
         s: &mut Scratch,
         depth: usize,
     ) -> Result<()> {
@@ -1263,6 +1266,9 @@ impl PlanarLinkage {
                 Err(e) => return Err(e),
             };
         } else {
+            // Newton writes `cfg` as it goes: keep the previous solution (in a buffer
+            // reused from solve to solve) for the branch check and a halving.
+            let mut prev = s.prev.take().unwrap_or_else(|| cfg.clone());
             prev.clone_from(cfg);
             let rates = prev.coordinates_h().iter().zip(prev.coordinates_h_prime());
             for (q, (d1, d2)) in cfg.coordinates_mut()[..self.n_q].iter_mut().zip(rates) {
@@ -1287,11 +1293,15 @@ impl PlanarLinkage {
                     residual: f64::NAN,
                     iterations: 0,
                 }),
-                Err(e) => return Err(e),
+                Err(e) => {
+                    s.prev = Some(prev);
+                    return Err(e);
+                }
             };
             if jump.is_some() {
-                cfg.clone_from(prev);
+                cfg.clone_from(&prev);
             }
+            s.prev = Some(prev);
         }
         match jump {
             None => Ok(()),
@@ -1301,8 +1311,8 @@ impl PlanarLinkage {
                     return Err(self.dead_point_or(e, theta, s));
                 }
                 let mid = t0 + 0.5 * dt;
-                self.step_to(mid, cfg, prev, s, depth + 1)?;
-                self.step_to(theta, cfg, prev, s, depth + 1)
+                self.step_to(mid, cfg, s, depth + 1)?;
+                self.step_to(theta, cfg, s, depth + 1)
             }
         }
     }
@@ -1361,6 +1371,31 @@ impl PlanarLinkage {
             });
         }
         let n_angles = self.names.len() - 1;
+        let tol = self.options.branch_tolerance;
+        // The test below without its branches first (it runs on every step and almost
+        // never finds a jump): err > tol·max(a, b) + 1e-9 is err > tol·a + 1e-9 and
+        // err > tol·b + 1e-9 for tol > 0, and an angle may not be off by more than π.
+        let off = |((q0, q1), (d1, d2)): ((&f64, &f64), (&f64, &f64))| {
+            let predicted = d1 * dt + 0.5 * d2 * dt * dt;
+            let err = (q1 - q0 - predicted).abs();
+            (
+                err,
+                tol * (d1 * dt).abs() + 1e-9,
+                tol * predicted.abs() + 1e-9,
+            )
+        };
+        let rows = || q0.iter().zip(q1).zip(d1.iter().zip(d2));
+        let angles = rows().take(n_angles.min(self.n_q)).fold(false, |any, r| {
+            let (err, a, b) = off(r);
+            any | ((err > a) & (err > b)) | (err > PI)
+        });
+        let slides = rows().take(self.n_q).skip(n_angles).fold(false, |any, r| {
+            let (err, a, b) = off(r);
+            any | ((err > a) & (err > b))
+        });
+        if !(angles | slides) {
+            return None;
+        }
         let steps = q0.iter().zip(q1).zip(d1.iter().zip(d2)).take(self.n_q);
         for (i, ((q0, q1), (d1, d2))) in steps.enumerate() {
             let predicted = d1 * dt + 0.5 * d2 * dt * dt;
