@@ -16,7 +16,7 @@ pub use mass::MassProperties;
 pub use tabulated::{TableErrors, TableOptions, TabulatedEom, TabulatedSystem};
 
 use crate::error::Error;
-use crate::kinematics::{BodyKinematics, Configuration, PointKinematics};
+use crate::kinematics::{BodyKinematics, Configuration};
 use crate::linkage::Linkage;
 use crate::math::Vec2;
 use crate::Result;
@@ -275,11 +275,20 @@ fn inertia_sums(config: &Configuration, masses: &[MassProperties]) -> (f64, f64,
     let mut i = 0.0;
     let mut c = 0.0;
     let mut mh = Vec2::zeros();
-    let mut add = |m: &MassProperties, b: &BodyKinematics, p: Option<PointKinematics>| {
-        if let Some(p) = p {
-            i += m.mass * p.h.norm_squared();
-            c += m.mass * p.h.dot(&p.h_prime);
-            mh += p.h * m.mass;
+    // h_g and h_g′ of the centre of gravity as `BodyKinematics::point_rotated` has them
+    // (the same operations in the same order), written out in scalars.
+    let mut add = |m: &MassProperties, b: &BodyKinematics, (sn, cs): (f64, f64)| {
+        if m.mass != 0.0 {
+            let (ax, ay) = (cs * m.cg.x - sn * m.cg.y, sn * m.cg.x + cs * m.cg.y);
+            let hh = b.h * b.h;
+            let hx = b.origin_h.x + -ay * b.h;
+            let hy = b.origin_h.y + ax * b.h;
+            let hpx = b.origin_h_prime.x + -ay * b.h_prime - ax * hh;
+            let hpy = b.origin_h_prime.y + ax * b.h_prime - ay * hh;
+            i += m.mass * (hx * hx + hy * hy);
+            c += m.mass * (hx * hpx + hy * hpy);
+            mh.x += hx * m.mass;
+            mh.y += hy * m.mass;
         }
         i += m.inertia * b.h * b.h;
         c += m.inertia * b.h * b.h_prime;
@@ -288,12 +297,12 @@ fn inertia_sums(config: &Configuration, masses: &[MassProperties]) -> (f64, f64,
     match config.rotations() {
         Some(rotations) => {
             for ((m, b), &r) in bodies.zip(&rotations[1..]) {
-                add(m, b, (m.mass != 0.0).then(|| b.point_rotated(r, m.cg)));
+                add(m, b, r);
             }
         }
         None => {
             for (m, b) in bodies {
-                add(m, b, (m.mass != 0.0).then(|| b.point(m.cg)));
+                add(m, b, b.angle.sin_cos());
             }
         }
     }

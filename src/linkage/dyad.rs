@@ -293,7 +293,7 @@ pub(super) fn wrap(a: f64) -> f64 {
 }
 
 /// atan2(y, x), by its series when the angle is below 0.01 rad (error < 1e-22).
-#[inline]
+#[inline(always)]
 pub(super) fn small_atan2(y: f64, x: f64) -> f64 {
     if x > 0.0 && y.abs() < 0.01 * x {
         let t = y / x;
@@ -663,7 +663,12 @@ impl Plan {
                         col += 1;
                     }
                 }
-                for sd in &jt.sides {
+                // A hinge's own side is placed through the cluster's relative motion: only
+                // the side it hangs from needs an absolute pose.
+                let own = nodes
+                    .iter()
+                    .find_map(|nd| nd.hinge.filter(|&(hj, _)| hj == j).map(|(_, side)| side));
+                for (k, sd) in jt.sides.iter().enumerate() {
                     let mut add = |b: usize, angle: bool| {
                         if b != 0 && known[b] && b != base {
                             if !touched.contains(&b) {
@@ -674,7 +679,9 @@ impl Plan {
                             }
                         }
                     };
-                    add(sd.body, jt.prismatic.is_some());
+                    if own != Some(k) {
+                        add(sd.body, jt.prismatic.is_some());
+                    }
                     for &(qi, _) in &sd.lambda.terms[..sd.lambda.len] {
                         if qi < n_angles {
                             add(qi + 1, true);

@@ -118,12 +118,19 @@ impl SolverOptions {
     /// assert!(nan.validate().is_err());
     /// ```
     pub fn validate(&self) -> Result<()> {
-        let ok = |x: f64| x.is_finite() && x > 0.0;
-        if ok(self.tolerance)
-            && ok(self.singular_ratio)
-            && ok(self.max_step)
-            && ok(self.branch_tolerance)
-            && self.max_iterations != 0
+        let (a, b, c, d) = (
+            self.tolerance,
+            self.singular_ratio,
+            self.max_step,
+            self.branch_tolerance,
+        );
+        // x·0 = 0 exactly when x is finite.
+        if (a * 0.0 + b * 0.0 + c * 0.0 + d * 0.0 == 0.0)
+            & (a > 0.0)
+            & (b > 0.0)
+            & (c > 0.0)
+            & (d > 0.0)
+            & (self.max_iterations != 0)
         {
             // Every solve checks: the common case without building an error.
             return Ok(());
@@ -1198,7 +1205,11 @@ impl PlanarLinkage {
         }
         let start = cfg.theta();
         let span = theta - start;
-        let steps = (span.abs() / self.options.max_step).ceil().max(1.0);
+        let steps = if span.abs() <= self.options.max_step {
+            1.0
+        } else {
+            (span.abs() / self.options.max_step).ceil().max(1.0)
+        };
         if !(steps <= MAX_CONTINUATION_STEPS) {
             return Err(Error::InvalidParameter {
                 item: format!("input θ (continuing from θ = {start})"),
@@ -1465,7 +1476,9 @@ impl Linkage for PlanarLinkage {
     }
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
-        finite(|| "input θ".into(), theta)?;
+        if theta * 0.0 != 0.0 {
+            finite(|| "input θ".into(), theta)?;
+        }
         self.options.validate()?;
         if config.bodies().len() != self.names.len() || config.coordinates().len() != self.n_q {
             return Err(Error::UnknownIndex {
