@@ -10,6 +10,7 @@ use crate::math::{perp, rotate, Vec2};
 
 /// Pose of one body and its kinematic coefficients at a solved configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
 pub struct BodyKinematics {
     /// Angle φ of the body's local x axis from the ground x axis, rad.
     pub angle: f64,
@@ -316,6 +317,38 @@ impl Configuration {
 
     pub(crate) fn set_branch_sign(&mut self, sign: f64) {
         self.branch_sign = sign;
+    }
+
+    /// The cached (sin φ, cos φ) of every body, if valid.
+    pub(crate) fn rotations(&self) -> Option<&[(f64, f64)]> {
+        self.rotations_valid.then_some(&self.rotations[..])
+    }
+
+    /// Whether the cached rotations are valid.
+    pub(crate) fn rotations_are_valid(&self) -> bool {
+        self.rotations_valid
+    }
+
+    /// The cached (sin φ, cos φ) of every body, valid or not (see
+    /// [`Self::rotations_are_valid`]).
+    pub(crate) fn rotations_raw(&self) -> &[(f64, f64)] {
+        &self.rotations
+    }
+
+    /// Everything a solver writes, in one borrow: bodies, q, q′, q″ and the rotations
+    /// (marked valid; fill them all). Call [`Self::mark_solved`] when done.
+    pub(crate) fn solver_parts_mut(&mut self) -> (ConfigurationParts<'_>, &mut [(f64, f64)]) {
+        self.rotations_valid = true;
+        self.solver = 0;
+        (
+            ConfigurationParts {
+                bodies: &mut self.bodies,
+                q: &mut self.q,
+                q_h: &mut self.q_h,
+                q_h_prime: &mut self.q_h_prime,
+            },
+            &mut self.rotations,
+        )
     }
 
     /// The cached (sin φ, cos φ) of body `index`, if valid.

@@ -8,8 +8,12 @@ use crate::Result;
 use std::fmt;
 use std::sync::Arc;
 
-/// What a load sees when it is evaluated.
+/// What a load sees when it is evaluated. Made by [`GeneralisedEom::context`] or
+/// [`LoadContext::new`] (it is `#[non_exhaustive]`: fields may be added).
+///
+/// [`GeneralisedEom::context`]: crate::GeneralisedEom::context
 #[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
 pub struct LoadContext<'a> {
     /// Time, s.
     pub t: f64,
@@ -21,6 +25,42 @@ pub struct LoadContext<'a> {
     pub config: &'a Configuration,
     /// Mass properties of every body, by body index.
     pub masses: &'a [MassProperties],
+    /// Σ mᵢ·h_gᵢ over the bodies, kg·m per unit input (the mechanism's linear momentum
+    /// per unit θ̇), when the caller has already summed it — [`GeneralisedEom::terms`]
+    /// does, with I and C — else `None`, and a load that needs it sums it itself.
+    ///
+    /// [`GeneralisedEom::terms`]: crate::GeneralisedEom::terms
+    pub momentum_h: Option<Vec2>,
+}
+
+impl<'a> LoadContext<'a> {
+    /// The context at time `t` (s) and rate `omega` (rad/s or m/s) of a solved
+    /// `config`, with the bodies' `masses`; θ is the configuration's, and Σ mᵢ·h_gᵢ is left
+    /// to the loads that need it.
+    pub fn new(
+        t: f64,
+        omega: f64,
+        config: &'a Configuration,
+        masses: &'a [MassProperties],
+    ) -> Self {
+        LoadContext {
+            t,
+            theta: config.theta(),
+            omega,
+            config,
+            masses,
+            momentum_h: None,
+        }
+    }
+
+    /// Σ mᵢ·h_gᵢ, kg·m per unit input: [`Self::momentum_h`], or summed over the bodies
+    /// now, in body order (the same sum as the one [`GeneralisedEom::terms`] hands over).
+    ///
+    /// [`GeneralisedEom::terms`]: crate::GeneralisedEom::terms
+    pub fn momentum_coefficient(&self) -> Vec2 {
+        self.momentum_h
+            .unwrap_or_else(|| crate::eom::momentum_h(self.config, self.masses))
+    }
 }
 
 /// A force and a couple on one body, as a load applies them: the force `force` (N, ground
@@ -337,12 +377,8 @@ impl Gravity {
 
 impl Load for Gravity {
     fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
-        ctx.masses
-            .iter()
-            .enumerate()
-            .skip(1)
-            .map(|(k, m)| m.mass * self.g.dot(&ctx.config.point(k, m.cg).h))
-            .sum()
+        // Σ mᵢ g·h_gᵢ = g·Σ mᵢ h_gᵢ: the sum comes with I and C from the EOM.
+        self.g.dot(&ctx.momentum_coefficient())
     }
     fn potential(&self, config: &Configuration, masses: &[MassProperties]) -> Option<f64> {
         Some(

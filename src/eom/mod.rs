@@ -16,8 +16,9 @@ pub use mass::MassProperties;
 pub use tabulated::{TableErrors, TableOptions, TabulatedEom, TabulatedSystem};
 
 use crate::error::Error;
-use crate::kinematics::Configuration;
+use crate::kinematics::{BodyKinematics, Configuration};
 use crate::linkage::Linkage;
+use crate::math::Vec2;
 use crate::Result;
 
 /// I, C and M at one state, and the acceleration they give.
@@ -186,7 +187,7 @@ impl<L: Linkage> GeneralisedEom<L> {
     /// As [`Self::terms`], without the solve.
     pub fn terms_at(&self, t: f64, omega: f64, config: &Configuration) -> Result<Terms> {
         let theta = config.theta();
-        let (inertia, centripetal) = self.inertia_terms(config);
+        let (inertia, centripetal, momentum_h) = inertia_sums(config, &self.masses);
         if !(inertia > 0.0) {
             return Err(Error::NonPositiveInertia { theta, inertia });
         }
@@ -198,7 +199,11 @@ impl<L: Linkage> GeneralisedEom<L> {
                 omega,
             });
         }
-        let moment = self.moment(t, omega, config);
+        let ctx = LoadContext {
+            momentum_h: Some(momentum_h),
+            ..self.context(t, omega, config)
+        };
+        let moment: f64 = self.loads.iter().map(|l| l.generalised(&ctx)).sum();
         if !moment.is_finite() {
             return Err(Error::NonFinite {
                 what: "generalised moment",
@@ -211,23 +216,8 @@ impl<L: Linkage> GeneralisedEom<L> {
     }
 
     /// (I, C) at a solved configuration.
-    #[allow(clippy::needless_range_loop)] // the index is the body's, for `config.point`
     pub fn inertia_terms(&self, config: &Configuration) -> (f64, f64) {
-        let mut i = 0.0;
-        let mut c = 0.0;
-        // An index loop over the bodies after the ground: the iterator chain
-        // `enumerate().skip(1)` over a zip left an out-of-line `nth` per call.
-        let bodies = config.bodies();
-        for k in 1..self.masses.len().min(bodies.len()) {
-            let (m, b) = (&self.masses[k], &bodies[k]);
-            if m.mass != 0.0 {
-                let p = config.point(k, m.cg);
-                i += m.mass * p.h.norm_squared();
-                c += m.mass * p.h.dot(&p.h_prime);
-            }
-            i += m.inertia * b.h * b.h;
-            c += m.inertia * b.h * b.h_prime;
-        }
+        let (i, c, _) = inertia_sums(config, &self.masses);
         (i, c)
     }
 
@@ -239,13 +229,7 @@ impl<L: Linkage> GeneralisedEom<L> {
 
     /// The context loads are evaluated in.
     pub fn context<'a>(&'a self, t: f64, omega: f64, config: &'a Configuration) -> LoadContext<'a> {
-        LoadContext {
-            t,
-            theta: config.theta(),
-            omega,
-            config,
-            masses: &self.masses,
-        }
+        LoadContext::new(t, omega, config, &self.masses)
     }
 
     /// Kinetic energy ½·I·θ̇², J.
@@ -276,4 +260,52 @@ impl<L: Linkage> GeneralisedEom<L> {
             *o = l.non_conservative(&ctx, has_v);
         }
     }
+}
+
+/// I = Σ mᵢ|h_gᵢ|² + Jᵢhᵢ², C = Σ mᵢ h_gᵢ·h_gᵢ′ + Jᵢhᵢhᵢ′ and Σ mᵢh_gᵢ in one pass over the
+/// bodies (the ground, entry 0, skipped), with the solver's rotations when it kept them.
+fn inertia_sums(config: &Configuration, masses: &[MassProperties]) -> (f64, f64, Vec2) {
+    let mut i = 0.0;
+    let mut c = 0.0;
+    let mut mh = Vec2::zeros();
+    // h_g and h_g′ of the centre of gravity as `BodyKinematics::point_rotated` has them
+    // (the same operations in the same order), written out in scalars.
+    let mut add = |m: &MassProperties, b: &BodyKinematics, (sn, cs): (f64, f64)| {
+        if m.mass != 0.0 {
+            let (ax, ay) = (cs * m.cg.x - sn * m.cg.y, sn * m.cg.x + cs * m.cg.y);
+            let hh = b.h * b.h;
+            let hx = b.origin_h.x + -ay * b.h;
+            let hy = b.origin_h.y + ax * b.h;
+            let hpx = b.origin_h_prime.x + -ay * b.h_prime - ax * hh;
+            let hpy = b.origin_h_prime.y + ax * b.h_prime - ay * hh;
+            i += m.mass * (hx * hx + hy * hy);
+            c += m.mass * (hx * hpx + hy * hpy);
+            mh.x += hx * m.mass;
+            mh.y += hy * m.mass;
+        }
+        i += m.inertia * b.h * b.h;
+        c += m.inertia * b.h * b.h_prime;
+    };
+    // Index loops over the bodies after the ground: an iterator chain with `skip(1)` left
+    // an out-of-line `nth` per call.
+    let bodies = config.bodies();
+    let n = masses.len().min(bodies.len());
+    match config.rotations() {
+        Some(rotations) => {
+            for k in 1..n.min(rotations.len()) {
+                add(&masses[k], &bodies[k], rotations[k]);
+            }
+        }
+        None => {
+            for k in 1..n {
+                add(&masses[k], &bodies[k], bodies[k].angle.sin_cos());
+            }
+        }
+    }
+    (i, c, mh)
+}
+
+/// Σ mᵢ·h_gᵢ over the bodies, kg·m per unit input, in the order of [`inertia_sums`].
+pub(crate) fn momentum_h(config: &Configuration, masses: &[MassProperties]) -> Vec2 {
+    inertia_sums(config, masses).2
 }

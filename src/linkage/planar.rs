@@ -118,6 +118,23 @@ impl SolverOptions {
     /// assert!(nan.validate().is_err());
     /// ```
     pub fn validate(&self) -> Result<()> {
+        let (a, b, c, d) = (
+            self.tolerance,
+            self.singular_ratio,
+            self.max_step,
+            self.branch_tolerance,
+        );
+        // x·0 = 0 exactly when x is finite.
+        if (a * 0.0 + b * 0.0 + c * 0.0 + d * 0.0 == 0.0)
+            & (a > 0.0)
+            & (b > 0.0)
+            & (c > 0.0)
+            & (d > 0.0)
+            & (self.max_iterations != 0)
+        {
+            // Every solve checks: the common case without building an error.
+            return Ok(());
+        }
         positive(|| "solver options: tolerance".into(), self.tolerance)?;
         positive(
             || "solver options: singular_ratio".into(),
@@ -867,14 +884,6 @@ impl PlanarLinkage {
         self.structural().is_some()
     }
 
-    /// Solves at `theta` from the predicted q in `cfg` by the method in force.
-    fn solve_point(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
-        match (self.structural(), s.dyad.as_mut()) {
-            (Some(plan), Some(ds)) => plan.solve(&self.context(), theta, cfg, ds, true),
-            _ => self.newton(theta, cfg, s),
-        }
-    }
-
     /// The loops found from the topology: for each, the index of its cut joint.
     pub fn loop_joints(&self) -> Vec<JointId> {
         self.loops.iter().map(|l| JointId(l.cut_joint)).collect()
@@ -1196,7 +1205,11 @@ impl PlanarLinkage {
         }
         let start = cfg.theta();
         let span = theta - start;
-        let steps = (span.abs() / self.options.max_step).ceil().max(1.0);
+        let steps = if span.abs() <= self.options.max_step {
+            1.0
+        } else {
+            (span.abs() / self.options.max_step).ceil().max(1.0)
+        };
         if !(steps <= MAX_CONTINUATION_STEPS) {
             return Err(Error::InvalidParameter {
                 item: format!("input θ (continuing from θ = {start})"),
@@ -1205,21 +1218,15 @@ impl PlanarLinkage {
             });
         }
         let steps = steps as usize;
-        let mut prev = s.prev.take().unwrap_or_else(|| cfg.clone());
-        let mut result = Ok(());
         for k in 1..=steps {
             let target = if k == steps {
                 theta
             } else {
                 start + span * (k as f64 / steps as f64)
             };
-            if let Err(e) = self.step_to(target, cfg, &mut prev, s, 0) {
-                result = Err(e);
-                break;
-            }
+            self.step_to(target, cfg, s, 0)?;
         }
-        s.prev = Some(prev);
-        result
+        Ok(())
     }
 
     /// One continuation step from the solution in `cfg` to `theta`, halving on a
@@ -1228,46 +1235,95 @@ impl PlanarLinkage {
         &self,
         theta: f64,
         cfg: &mut Configuration,
-        prev: &mut Configuration,
         s: &mut Scratch,
         depth: usize,
     ) -> Result<()> {
+        let t0 = cfg.theta();
+        let dt = theta - t0;
+        let outcome;
+        let jump;
         if let (Some(plan), Some(ds)) = (self.structural(), s.dyad.as_mut()) {
+            let cx = self.context();
             if plan.is_closed_form() {
                 // Exact at any θ, branch explicit, and `cfg` untouched on failure: no
                 // copy of the previous solution, no prediction written, no halving.
-                return plan.solve(&self.context(), theta, cfg, ds, false);
+                return plan.solve(&cx, theta, cfg, ds);
             }
+            // The solution waits in the scratch until the branch check has passed: `cfg`
+            // still holds the previous one, so a halving needs no copy of it.
+            outcome = plan.solve_scratch(&cx, theta, cfg, ds);
+            let sign = cfg.branch_sign();
+            jump = match outcome {
+                Ok(()) => {
+                    let before = (
+                        cfg.coordinates(),
+                        cfg.coordinates_h(),
+                        cfg.coordinates_h_prime(),
+                    );
+                    let after = plan.scratch_coordinates(ds);
+                    let j = self.branch_check(theta, dt, before, (sign, sign), after);
+                    if j.is_none() {
+                        plan.commit(theta, cfg, ds);
+                        return Ok(());
+                    }
+                    j
+                }
+                Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
+                    theta,
+                    loop_index: 0,
+                    residual: f64::NAN,
+                    iterations: 0,
+                }),
+                Err(e) => return Err(e),
+            };
+        } else {
+            // Newton writes `cfg` as it goes: keep the previous solution (in a buffer
+            // reused from solve to solve) for the branch check and a halving.
+            let mut prev = s.prev.take().unwrap_or_else(|| cfg.clone());
+            prev.clone_from(cfg);
+            let rates = prev.coordinates_h().iter().zip(prev.coordinates_h_prime());
+            for (q, (d1, d2)) in cfg.coordinates_mut()[..self.n_q].iter_mut().zip(rates) {
+                *q += d1 * dt + 0.5 * d2 * dt * dt;
+            }
+            outcome = self.newton(theta, cfg, s);
+            jump = match outcome {
+                Ok(()) => self.branch_check(
+                    theta,
+                    dt,
+                    (
+                        prev.coordinates(),
+                        prev.coordinates_h(),
+                        prev.coordinates_h_prime(),
+                    ),
+                    (prev.branch_sign(), cfg.branch_sign()),
+                    cfg.coordinates(),
+                ),
+                Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
+                    theta,
+                    loop_index: 0,
+                    residual: f64::NAN,
+                    iterations: 0,
+                }),
+                Err(e) => {
+                    s.prev = Some(prev);
+                    return Err(e);
+                }
+            };
+            if jump.is_some() {
+                cfg.clone_from(&prev);
+            }
+            s.prev = Some(prev);
         }
-        let t0 = cfg.theta();
-        let dt = theta - t0;
-        prev.clone_from(cfg);
-        let rates = prev.coordinates_h().iter().zip(prev.coordinates_h_prime());
-        for (q, (d1, d2)) in cfg.coordinates_mut()[..self.n_q].iter_mut().zip(rates) {
-            *q += d1 * dt + 0.5 * d2 * dt * dt;
-        }
-        let outcome = self.solve_point(theta, cfg, s);
-        let jump = match outcome {
-            Ok(()) => self.branch_check(theta, dt, prev, cfg),
-            Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
-                theta,
-                loop_index: 0,
-                residual: f64::NAN,
-                iterations: 0,
-            }),
-            Err(e) => return Err(e),
-        };
         match jump {
             None => Ok(()),
             Some(e) => {
-                cfg.clone_from(prev);
                 if depth >= 12 {
                     outcome?;
                     return Err(self.dead_point_or(e, theta, s));
                 }
                 let mid = t0 + 0.5 * dt;
-                self.step_to(mid, cfg, prev, s, depth + 1)?;
-                self.step_to(theta, cfg, prev, s, depth + 1)
+                self.step_to(mid, cfg, s, depth + 1)?;
+                self.step_to(theta, cfg, s, depth + 1)
             }
         }
     }
@@ -1295,16 +1351,16 @@ impl PlanarLinkage {
         }
     }
 
+    /// A jump of the solution q1 away from the Taylor prediction from (q0, q0′, q0″) over
+    /// `dt`, or a change of the sign of det Φ_q (s0 → s1).
     fn branch_check(
         &self,
         theta: f64,
         dt: f64,
-        prev: &Configuration,
-        cfg: &Configuration,
+        (q0, d1, d2): (&[f64], &[f64], &[f64]),
+        (s0, s1): (f64, f64),
+        q1: &[f64],
     ) -> Option<Error> {
-        let (q0, q1) = (prev.coordinates(), cfg.coordinates());
-        let (d1, d2) = (prev.coordinates_h(), prev.coordinates_h_prime());
-        let (s0, s1) = (prev.branch_sign(), cfg.branch_sign());
         if s0 != 0.0 && s1 != 0.0 && s0 != s1 {
             // det Φ_q changed sign: the solution crossed a singular position, onto the
             // mirror assembly, even if its Taylor prediction looked plausible (near a
@@ -1326,6 +1382,31 @@ impl PlanarLinkage {
             });
         }
         let n_angles = self.names.len() - 1;
+        let tol = self.options.branch_tolerance;
+        // The test below without its branches first (it runs on every step and almost
+        // never finds a jump): err > tol·max(a, b) + 1e-9 is err > tol·a + 1e-9 and
+        // err > tol·b + 1e-9 for tol > 0, and an angle may not be off by more than π.
+        let off = |((q0, q1), (d1, d2)): ((&f64, &f64), (&f64, &f64))| {
+            let predicted = d1 * dt + 0.5 * d2 * dt * dt;
+            let err = (q1 - q0 - predicted).abs();
+            (
+                err,
+                tol * (d1 * dt).abs() + 1e-9,
+                tol * predicted.abs() + 1e-9,
+            )
+        };
+        let rows = || q0.iter().zip(q1).zip(d1.iter().zip(d2));
+        let angles = rows().take(n_angles.min(self.n_q)).fold(false, |any, r| {
+            let (err, a, b) = off(r);
+            any | ((err > a) & (err > b)) | (err > PI)
+        });
+        let slides = rows().take(self.n_q).skip(n_angles).fold(false, |any, r| {
+            let (err, a, b) = off(r);
+            any | ((err > a) & (err > b))
+        });
+        if !(angles | slides) {
+            return None;
+        }
         let steps = q0.iter().zip(q1).zip(d1.iter().zip(d2)).take(self.n_q);
         for (i, ((q0, q1), (d1, d2))) in steps.enumerate() {
             let predicted = d1 * dt + 0.5 * d2 * dt * dt;
@@ -1395,7 +1476,9 @@ impl Linkage for PlanarLinkage {
     }
 
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
-        finite(|| "input θ".into(), theta)?;
+        if theta * 0.0 != 0.0 {
+            finite(|| "input θ".into(), theta)?;
+        }
         self.options.validate()?;
         if config.bodies().len() != self.names.len() || config.coordinates().len() != self.n_q {
             return Err(Error::UnknownIndex {
