@@ -85,18 +85,16 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
     let n = (turns * 2.0 * PI / step).ceil() as usize;
     let mut samples = Vec::with_capacity(n + 1);
     let mut switches = Vec::new();
+    // Four leg poses per sample: the support foot's serves the frame pose too.
     let sample = |support: Leg, foot_x: f64, th: f64| -> Result<GaitSample> {
-        let pose = machine.frame_pose(support, th, foot_x)?;
-        let mut feet = [Vec2::zeros(); 4];
-        for leg in Leg::ALL {
-            feet[leg.index()] = pose.world(machine.leg_pose(leg, th)?.foot);
-        }
+        let local = machine.feet_in_frame(th)?;
+        let pose = machine.frame_pose_on(local[support.index()], th, foot_x)?;
         Ok(GaitSample {
             theta: th,
             support,
             crank_axis: pose.origin,
             pitch: pose.pitch,
-            feet,
+            feet: local.map(|f| pose.world(f)),
         })
     };
     // One foot's height with `support` on the ground: two leg poses, not five.

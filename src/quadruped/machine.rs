@@ -251,6 +251,22 @@ impl Machine {
     pub fn frame_pose(&self, support: Leg, theta: f64, foot_x: f64) -> Result<FramePose> {
         finite(|| "frame pose: support foot x".into(), foot_x)?;
         let foot = self.leg_pose(support, theta)?.foot;
+        self.frame_pose_on(foot, theta, foot_x)
+    }
+
+    /// The four feet in the frame (m, LF, LR, RF, RR) at crank angle θ (rad): one leg pose
+    /// each, for callers that need several of them at one θ.
+    pub(crate) fn feet_in_frame(&self, theta: f64) -> Result<[Vec2; 4]> {
+        let mut feet = [Vec2::zeros(); 4];
+        for leg in Leg::ALL {
+            feet[leg.index()] = self.leg_pose(leg, theta)?.foot;
+        }
+        Ok(feet)
+    }
+
+    /// [`Self::frame_pose`] for a support foot already posed in the frame at `foot` (m).
+    pub(crate) fn frame_pose_on(&self, foot: Vec2, theta: f64, foot_x: f64) -> Result<FramePose> {
+        finite(|| "frame pose: support foot x".into(), foot_x)?;
         let d = self.dims.wheel_axle() - foot;
         let s = self.dims.r11 / d.norm();
         if !(s.abs() <= 1.0) {
@@ -280,12 +296,13 @@ impl Machine {
     /// # Errors
     /// As [`Self::frame_pose`].
     pub fn foot_heights(&self, support: Leg, theta: f64) -> Result<[f64; 4]> {
-        let pose = self.frame_pose(support, theta, 0.0)?;
-        let mut h = [0.0; 4];
-        for leg in Leg::ALL {
-            h[leg.index()] = pose.world(self.leg_pose(leg, theta)?.foot).y;
-        }
-        Ok(h)
+        self.foot_heights_of(&self.feet_in_frame(theta)?, support, theta)
+    }
+
+    /// [`Self::foot_heights`] from the feet already posed in the frame.
+    fn foot_heights_of(&self, feet: &[Vec2; 4], support: Leg, theta: f64) -> Result<[f64; 4]> {
+        let pose = self.frame_pose_on(feet[support.index()], theta, 0.0)?;
+        Ok(feet.map(|f| pose.world(f).y))
     }
 
     /// The support foot at crank angle θ (rad): the one that lets every other foot stand on or above the
@@ -295,8 +312,9 @@ impl Machine {
     /// As [`Self::frame_pose`].
     pub fn support_leg(&self, theta: f64) -> Result<Leg> {
         let mut best = (Leg::LeftFront, f64::NEG_INFINITY);
+        let feet = self.feet_in_frame(theta)?;
         for s in Leg::ALL {
-            let h = self.foot_heights(s, theta)?;
+            let h = self.foot_heights_of(&feet, s, theta)?;
             let min_other = Leg::ALL
                 .iter()
                 .filter(|&&l| l != s)
