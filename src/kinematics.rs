@@ -38,6 +38,20 @@ pub struct PointKinematics {
 }
 
 impl BodyKinematics {
+    /// A body at angle φ with coefficients h, h′ whose origin is the pin `pin` (m) of a
+    /// crank turning about the ground origin with the input (h = 1): origin b, b′ = k×b,
+    /// b″ = −b. The coupler of the closed-form four-bar and slider-crank.
+    pub(crate) fn on_crank_pin(angle: f64, h: f64, h_prime: f64, pin: Vec2) -> Self {
+        BodyKinematics {
+            angle,
+            h,
+            h_prime,
+            origin: pin,
+            origin_h: perp(pin),
+            origin_h_prime: -pin,
+        }
+    }
+
     /// Kinematics of the point with local coordinates `local` (m) on this body.
     ///
     /// r = o + R(φ)p, h_g = o′ + h·k×R(φ)p, h_g′ = o″ + h′·k×R(φ)p − h²·R(φ)p.
@@ -220,14 +234,7 @@ impl Configuration {
     /// Mutable access for implementors of [`Linkage`](crate::Linkage): bodies, q, q′, q″.
     /// Call [`Self::mark_solved`] when all are filled.
     pub fn parts_mut(&mut self) -> ConfigurationParts<'_> {
-        self.rotations_valid = false;
-        self.solver = 0;
-        ConfigurationParts {
-            bodies: &mut self.bodies,
-            q: &mut self.q,
-            q_h: &mut self.q_h,
-            q_h_prime: &mut self.q_h_prime,
-        }
+        self.split_mut(false).0
     }
 
     /// Checks that this configuration has the shape of a linkage with `bodies` bodies
@@ -338,7 +345,13 @@ impl Configuration {
     /// Everything a solver writes, in one borrow: bodies, q, q′, q″ and the rotations
     /// (marked valid; fill them all). Call [`Self::mark_solved`] when done.
     pub(crate) fn solver_parts_mut(&mut self) -> (ConfigurationParts<'_>, &mut [(f64, f64)]) {
-        self.rotations_valid = true;
+        self.split_mut(true)
+    }
+
+    /// The writable parts and the rotations, which are marked valid or not; the solver
+    /// identity is cleared either way.
+    fn split_mut(&mut self, rotations_valid: bool) -> (ConfigurationParts<'_>, &mut [(f64, f64)]) {
+        self.rotations_valid = rotations_valid;
         self.solver = 0;
         (
             ConfigurationParts {

@@ -390,14 +390,7 @@ impl Linkage for FourBar {
         *q = [theta, phi3, phi4];
         (q_h[1], q_h[2], q_h_prime[1], q_h_prime[2]) = (h3, h4, h3p, h4p);
         crank.angle = theta;
-        *coupler = BodyKinematics {
-            angle: phi3,
-            h: h3,
-            h_prime: h3p,
-            origin: b,
-            origin_h: perp(b),
-            origin_h_prime: -b,
-        };
+        *coupler = BodyKinematics::on_crank_pin(phi3, h3, h3p, b);
         (rocker.angle, rocker.h, rocker.h_prime, rocker.origin) = (phi4, h4, h4p, d);
         let rot = |e: Vec2| (e.y, e.x);
         let [r_ground, r_crank, r_coupler, r_rocker] = slots(config.rotations_mut());

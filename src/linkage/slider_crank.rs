@@ -3,7 +3,7 @@
 use crate::error::{finite, positive, Error};
 use crate::kinematics::{BodyKinematics, Configuration};
 use crate::linkage::{Assembly, JointId, JointKind, JointView, Linkage};
-use crate::math::{perp, Vec2};
+use crate::math::Vec2;
 use crate::Result;
 
 /// An offset slider-crank: crank A = (0, 0) → B (radius r, angle θ), connecting rod B → C
@@ -141,14 +141,7 @@ impl Linkage for SliderCrank {
             h: 1.0,
             ..Default::default()
         };
-        parts.bodies[2] = BodyKinematics {
-            angle: phi3,
-            h: h3,
-            h_prime: h3p,
-            origin: b,
-            origin_h: perp(b),
-            origin_h_prime: -b,
-        };
+        parts.bodies[2] = BodyKinematics::on_crank_pin(phi3, h3, h3p, b);
         parts.bodies[3] = BodyKinematics {
             angle: 0.0,
             h: 0.0,
