@@ -292,6 +292,7 @@ impl Torque {
     }
 
     /// The law at (t, θ, θ̇) with the relative coefficient `rel` = h_on − h_reaction.
+    #[inline]
     fn law_at(&self, t: f64, theta: f64, omega: f64, rel: f64) -> f64 {
         match &self.law {
             TorqueLaw::Constant(t) => *t,
@@ -307,7 +308,7 @@ impl Torque {
 impl Load for Torque {
     fn generalised(&self, ctx: &LoadContext<'_>) -> f64 {
         let rel = ctx.config.body(self.on).h - ctx.config.body(self.reaction).h;
-        self.torque(ctx) * rel
+        self.law_at(ctx.t, ctx.theta, ctx.omega, rel) * rel
     }
     fn work(&self, from: &Configuration, to: &Configuration) -> Option<f64> {
         match self.law {
