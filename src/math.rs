@@ -369,6 +369,23 @@ mod tests {
 
     /// Distance in units in the last place between two finite floats of the same sign
     /// (or zeros): the count of representable numbers between them.
+    /// The next double above x (`f64::next_up`, which needs Rust 1.86; the crate's
+    /// rust-version is 1.85), for finite x.
+    fn next_up(x: f64) -> f64 {
+        if x == 0.0 {
+            f64::from_bits(1)
+        } else if x > 0.0 {
+            f64::from_bits(x.to_bits() + 1)
+        } else {
+            f64::from_bits(x.to_bits() - 1)
+        }
+    }
+
+    /// The next double below x, for finite x.
+    fn next_down(x: f64) -> f64 {
+        -next_up(-x)
+    }
+
     fn ulps(a: f64, b: f64) -> u64 {
         let ordered = |v: f64| {
             let bits = v.to_bits() as i64;
@@ -438,12 +455,12 @@ mod tests {
                 let x = k.round() * std::f64::consts::FRAC_PI_2;
                 let mut v = x;
                 for _ in 0..4 {
-                    v = v.next_down();
+                    v = next_down(v);
                 }
                 (0..8).map(move |i| {
                     let mut u = v;
                     for _ in 0..i {
-                        u = u.next_up();
+                        u = next_up(u);
                     }
                     u
                 })
@@ -479,8 +496,8 @@ mod tests {
             std::f64::consts::FRAC_PI_4,
             -std::f64::consts::FRAC_PI_4,
             std::f64::consts::PI,
-            SIN_COS_LIMIT.next_down(),
-            -SIN_COS_LIMIT.next_down(),
+            next_down(SIN_COS_LIMIT),
+            -next_down(SIN_COS_LIMIT),
         ] {
             let (s, c) = sin_cos(x);
             assert!(ulps(s, x.sin()) <= 1 && ulps(c, x.cos()) <= 1, "x = {x:e}");
