@@ -32,7 +32,7 @@ use crate::kinematics::{Configuration, PointKinematics};
 use crate::linkage::{
     Assembly, BodyId, FourBar, Linkage, PlanarBuilder, PlanarLinkage, SliderCrank,
 };
-use crate::math::{perp, rotate, Vec2};
+use crate::math::{perp, rotate, rotate_sc, Vec2};
 use crate::Result;
 
 /// A point fixed in a body: the body's id and the point's local coordinates, m.
@@ -389,25 +389,52 @@ impl JansenDimensions {
     /// # Ok::<(), linkdyn::Error>(())
     /// ```
     pub fn pose(&self, mirror: LegMirror, pin_angle: f64) -> Result<JansenPose> {
+        self.poser().pose(mirror, pin_angle)
+    }
+
+    /// These dimensions with the sin and cos of −α and −β evaluated once, for callers
+    /// that pose one leg at many angles (the same results as [`Self::pose`], bit for bit).
+    pub(crate) fn poser(&self) -> JansenPoser {
+        JansenPoser {
+            dims: *self,
+            alpha: (-self.alpha).sin_cos(),
+            beta: (-self.beta).sin_cos(),
+        }
+    }
+}
+
+/// [`JansenDimensions::pose`] with the link angles' rotations evaluated once.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct JansenPoser {
+    dims: JansenDimensions,
+    /// (sin, cos) of −α and of −β.
+    alpha: (f64, f64),
+    beta: (f64, f64),
+}
+
+impl JansenPoser {
+    /// See [`JansenDimensions::pose`].
+    pub(crate) fn pose(&self, mirror: LegMirror, pin_angle: f64) -> Result<JansenPose> {
         finite(|| "Jansen leg pose: crank pin angle".into(), pin_angle)?;
+        let this = &self.dims;
         let m = mirror.sign();
         let th = match mirror {
             LegMirror::AsGiven => pin_angle,
             LegMirror::Mirrored => std::f64::consts::PI - pin_angle,
         };
-        let b = Vec2::new(th.cos(), th.sin()) * self.r2;
-        let d = Vec2::new(self.r1, 0.0);
-        let c = dyad(b, self.r3, d, self.r4, Assembly::Open, pin_angle)?;
-        let e = dyad(b, self.r5, d, self.r6, Assembly::Crossed, pin_angle)?;
-        let f = d + rotate(-self.alpha, (c - d) / self.r4) * self.r7;
-        let g1 = dyad(f, self.r8, e, self.r9, Assembly::Open, pin_angle)?;
-        let g2 = dyad(f, self.r8, e, self.r9, Assembly::Crossed, pin_angle)?;
+        let b = Vec2::new(th.cos(), th.sin()) * this.r2;
+        let d = Vec2::new(this.r1, 0.0);
+        let c = dyad(b, this.r3, d, this.r4, Assembly::Open, pin_angle)?;
+        let e = dyad(b, this.r5, d, this.r6, Assembly::Crossed, pin_angle)?;
+        let f = d + rotate_sc(self.alpha, (c - d) / this.r4) * this.r7;
+        let g1 = dyad(f, this.r8, e, this.r9, Assembly::Open, pin_angle)?;
+        let g2 = dyad(f, this.r8, e, this.r9, Assembly::Crossed, pin_angle)?;
         let g = if (g1 - d).norm() >= (g2 - d).norm() {
             g1
         } else {
             g2
         };
-        let foot = e + rotate(-self.beta, (g - e) / (g - e).norm()) * self.r10;
+        let foot = e + rotate_sc(self.beta, (g - e) / (g - e).norm()) * this.r10;
         let mir = |v: Vec2| Vec2::new(m * v.x, v.y);
         Ok(JansenPose {
             b: mir(b),

@@ -86,8 +86,9 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
     let mut samples = Vec::with_capacity(n + 1);
     let mut switches = Vec::new();
     // Four leg poses per sample: the support foot's serves the frame pose too.
+    let poser = machine.leg_poser();
     let sample = |support: Leg, foot_x: f64, th: f64| -> Result<GaitSample> {
-        let local = machine.feet_in_frame(th)?;
+        let local = machine.feet_with(&poser, th)?;
         let pose = machine.frame_pose_on(local[support.index()], th, foot_x)?;
         Ok(GaitSample {
             theta: th,
@@ -99,8 +100,9 @@ pub fn kinematic_gait(machine: &Machine, theta0: f64, turns: f64, step: f64) -> 
     };
     // One foot's height with `support` on the ground: two leg poses, not five.
     let height = |support: Leg, foot_x: f64, th: f64, leg: Leg| -> Result<f64> {
-        let pose = machine.frame_pose(support, th, foot_x)?;
-        Ok(pose.world(machine.leg_pose(leg, th)?.foot).y)
+        let support_foot = machine.foot_with(&poser, support, th)?;
+        let pose = machine.frame_pose_on(support_foot, th, foot_x)?;
+        Ok(pose.world(machine.foot_with(&poser, leg, th)?).y)
     };
     let mut prev = sample(support, foot_x, theta0)?;
     samples.push(prev);

@@ -5,7 +5,7 @@ use crate::error::{finite, non_negative, positive, Error};
 use crate::linkage::{BodyId, JointId, PlanarBuilder, PlanarLinkage, Topology};
 use crate::math::{rotate, Vec2};
 use crate::quadruped::geometry::{LegDimensions, LegPose, LegSide};
-use crate::reference::{add_jansen_leg, LegMount};
+use crate::reference::{add_jansen_leg, JansenPoser, LegMount};
 use crate::Result;
 use std::f64::consts::PI;
 
@@ -257,11 +257,31 @@ impl Machine {
     /// The four feet in the frame (m, LF, LR, RF, RR) at crank angle θ (rad): one leg pose
     /// each, for callers that need several of them at one θ.
     pub(crate) fn feet_in_frame(&self, theta: f64) -> Result<[Vec2; 4]> {
+        self.feet_with(&self.leg_poser(), theta)
+    }
+
+    /// The legs' closed-form pose with the link angles' rotations evaluated once, for
+    /// [`Self::feet_with`] and [`Self::foot_with`] (the results of [`Self::leg_pose`], bit
+    /// for bit).
+    pub(crate) fn leg_poser(&self) -> JansenPoser {
+        self.dims.leg().poser()
+    }
+
+    /// [`Self::feet_in_frame`] with a poser made once by the caller.
+    pub(crate) fn feet_with(&self, poser: &JansenPoser, theta: f64) -> Result<[Vec2; 4]> {
         let mut feet = [Vec2::zeros(); 4];
         for leg in Leg::ALL {
-            feet[leg.index()] = self.leg_pose(leg, theta)?.foot;
+            feet[leg.index()] = self.foot_with(poser, leg, theta)?;
         }
         Ok(feet)
+    }
+
+    /// Leg `leg`'s foot in the frame (m) at crank angle θ (rad): [`Self::leg_pose`]'s.
+    pub(crate) fn foot_with(&self, poser: &JansenPoser, leg: Leg, theta: f64) -> Result<Vec2> {
+        let pin = self.pin_angle(leg, theta);
+        let side = leg.side();
+        finite(|| format!("{side:?} leg pose: crank pin angle"), pin)?;
+        Ok(poser.pose(side.into(), pin)?.foot)
     }
 
     /// [`Self::frame_pose`] for a support foot already posed in the frame at `foot` (m).
