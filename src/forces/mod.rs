@@ -550,16 +550,11 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         finite(|| "force analysis: input rate θ̇".into(), omega)?;
         finite(|| "force analysis: input acceleration θ̈".into(), alpha)?;
         let linkage = self.eom.linkage();
-        if config.bodies().len() != linkage.body_count()
-            || config.coordinates().len() != linkage.coordinate_count()
-        {
-            return Err(Error::UnknownIndex {
-                kind: "body",
-                index: config.bodies().len(),
-                count: linkage.body_count(),
-                item: "force analysis (configuration made for another linkage)".into(),
-            });
-        }
+        config.check_shape(
+            linkage.body_count(),
+            linkage.coordinate_count(),
+            "force analysis",
+        )?;
         if !config.is_solved() {
             return Err(Error::InvalidParameter {
                 item: "force analysis: configuration".into(),

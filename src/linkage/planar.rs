@@ -1480,14 +1480,7 @@ impl Linkage for PlanarLinkage {
             finite(|| "input θ".into(), theta)?;
         }
         self.options.validate()?;
-        if config.bodies().len() != self.names.len() || config.coordinates().len() != self.n_q {
-            return Err(Error::UnknownIndex {
-                kind: "body",
-                index: config.bodies().len(),
-                count: self.names.len(),
-                item: "PlanarLinkage::solve (configuration made for another linkage)".into(),
-            });
-        }
+        config.check_shape(self.names.len(), self.n_q, "PlanarLinkage::solve")?;
         if config.is_solved() && config.theta() == theta && config.solver() == self.id {
             // Already this linkage's solution at exactly this input (an integrator's
             // event check after its last stage): solving again would reproduce it.
