@@ -6,7 +6,7 @@
 
 use crate::error::{finite, positive};
 use crate::math::Vec2;
-use crate::reference::{JansenDimensions, JansenPose, LegMirror};
+use crate::reference::{JansenDimensions, JansenPose, JansenPoser, LegMirror};
 use crate::Result;
 
 /// Dimensions of the eight-bar leg and the wheel, by the symbols of the paper's Table 1
@@ -187,7 +187,17 @@ impl LegDimensions {
     /// # Ok::<(), linkdyn::Error>(())
     /// ```
     pub fn leg_pose(&self, side: LegSide, pin_angle: f64) -> Result<LegPose> {
+        Self::leg_pose_with(&self.leg().poser(), side, pin_angle)
+    }
+
+    /// [`Self::leg_pose`] with the link angles' rotations of [`JansenDimensions::poser`]
+    /// made once by the caller (bit for bit the same pose).
+    pub(crate) fn leg_pose_with(
+        poser: &JansenPoser,
+        side: LegSide,
+        pin_angle: f64,
+    ) -> Result<LegPose> {
         finite(|| format!("{side:?} leg pose: crank pin angle"), pin_angle)?;
-        self.leg().pose(side.into(), pin_angle)
+        poser.pose(side.into(), pin_angle)
     }
 }

@@ -249,7 +249,7 @@ impl Machine {
     /// [`Error::InvalidParameter`] for a non-finite θ or `foot_x`;
     /// [`Error::ClosureFailed`] when the wheel cannot reach the ground.
     pub fn frame_pose(&self, support: Leg, theta: f64, foot_x: f64) -> Result<FramePose> {
-        finite(|| "frame pose: support foot x".into(), foot_x)?;
+        // `frame_pose_on` checks `foot_x`.
         let foot = self.leg_pose(support, theta)?.foot;
         self.frame_pose_on(foot, theta, foot_x)
     }
@@ -278,10 +278,7 @@ impl Machine {
 
     /// Leg `leg`'s foot in the frame (m) at crank angle θ (rad): [`Self::leg_pose`]'s.
     pub(crate) fn foot_with(&self, poser: &JansenPoser, leg: Leg, theta: f64) -> Result<Vec2> {
-        let pin = self.pin_angle(leg, theta);
-        let side = leg.side();
-        finite(|| format!("{side:?} leg pose: crank pin angle"), pin)?;
-        Ok(poser.pose(side.into(), pin)?.foot)
+        Ok(LegDimensions::leg_pose_with(poser, leg.side(), self.pin_angle(leg, theta))?.foot)
     }
 
     /// [`Self::frame_pose`] for a support foot already posed in the frame at `foot` (m).

@@ -503,11 +503,7 @@ impl OdeSystem for TableWalk<'_> {
             }
         }
         let i_after = if to == from { i_s } else { i_j };
-        let foot_x = if to == from {
-            self.foot_x
-        } else {
-            self.foot_x + c.value(PER_FOOT * i + 1)
-        };
+        let landing_x = self.foot_x + c.value(PER_FOOT * i + 1);
         self.switches.push(Switch {
             t,
             theta: y[0],
@@ -520,10 +516,12 @@ impl OdeSystem for TableWalk<'_> {
             ),
             energy_lost: 0.5 * i_s * y[1] * y[1] - 0.5 * i_after * omega_after * omega_after,
             skid_speed: c.value(PER_FOOT * i + 2) * y[1],
-            foot_x: self.foot_x + c.value(PER_FOOT * i + 1),
+            foot_x: landing_x,
         });
         self.phases.push((t, to));
-        self.foot_x = foot_x;
+        if to != from {
+            self.foot_x = landing_x;
+        }
         self.support = to;
         self.others = others(to);
         if stalled {
