@@ -4,7 +4,7 @@
 //! motor-driven four-bar with DOPRI5 at rtol 1e-9.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use linkdyn::integrate::{Dopri5, Dopri5Options, OdeSystem, State};
+use linkdyn::integrate::{Adams, AdamsOptions, Dopri5, Dopri5Options, OdeSystem, State};
 use linkdyn::{
     reference, Assembly, Configuration, GeneralisedEom, Gravity, Linkage, MassProperties, Torque,
     TorqueLaw, Vec2,
@@ -141,6 +141,20 @@ fn eom(c: &mut Criterion) {
     g.bench_function("four_bar_dopri5_one_second_rtol_1e-9", |b| {
         b.iter(|| {
             let out = dopri
+                .integrate(&mut sys, 0.0, black_box([0.0, 20.0]), 1.0, |_| {})
+                .expect("integrates");
+            black_box(out.y)
+        })
+    });
+    let mut adams = Adams::new(AdamsOptions {
+        rtol: 1e-9,
+        atol: [1e-9, 1e-9],
+        ..Default::default()
+    })
+    .expect("valid options");
+    g.bench_function("four_bar_adams_one_second_rtol_1e-9", |b| {
+        b.iter(|| {
+            let out = adams
                 .integrate(&mut sys, 0.0, black_box([0.0, 20.0]), 1.0, |_| {})
                 .expect("integrates");
             black_box(out.y)

@@ -48,10 +48,12 @@
 //! # Ok::<(), linkdyn::Error>(())
 //! ```
 
+mod adams;
 mod dopri5;
 mod events;
 mod rk4;
 
+pub use adams::{Adams, AdamsOptions};
 pub use dopri5::{Dopri5, Dopri5Options};
 pub use rk4::{Rk4, Rk4Options};
 
@@ -193,6 +195,9 @@ pub trait OdeSystem {
 }
 
 /// The interpolant of one step, on the full (untruncated) step from `t0` of length `h`.
+// Boxing the Adams variant would allocate on every step; a step view is copied once or
+// twice per step, so its size (≈ 330 bytes) costs less than an allocation.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Dense {
     /// Cubic Hermite from the states and derivatives at both ends of the full step.
@@ -204,6 +209,8 @@ enum Dense {
     },
     /// DOPRI5's continuous extension (Hairer's `contd5` coefficients).
     Dopri([State; 5]),
+    /// The Adams corrector polynomial in Newton form.
+    Adams(adams::NewtonDense),
 }
 
 /// One accepted step `[t0, t1]` (s) as the observer sees it: the states at both ends and
@@ -294,6 +301,10 @@ impl StepView {
                 std::array::from_fn(|i| {
                     r[0][i] + s * (r[1][i] + s1 * (r[2][i] + s * (r[3][i] + s1 * r[4][i])))
                 })
+            }
+            Dense::Adams(p) => {
+                let dy = p.increment(s, self.h);
+                [self.y0[0] + dy[0], self.y0[1] + dy[1]]
             }
         }
     }
@@ -408,6 +419,23 @@ impl Integrator for Dopri5 {
         F: FnMut(Report<'_>),
     {
         Dopri5::integrate(self, sys, t0, y0, t_end, observer)
+    }
+}
+
+impl Integrator for Adams {
+    fn integrate<S, F>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y0: State,
+        t_end: f64,
+        observer: F,
+    ) -> Result<Outcome>
+    where
+        S: OdeSystem + ?Sized,
+        F: FnMut(Report<'_>),
+    {
+        Adams::integrate(self, sys, t0, y0, t_end, observer)
     }
 }
 

@@ -58,7 +58,10 @@ pub use machine::{
 };
 pub use picture::WalkPicture;
 pub use tabulated::{TabulatedWalk, TabulatedWalkSample, WalkTableErrors, WalkTables};
-pub use walk::{Drive, ImpactLaw, Switch, Walk, WalkOptions, WalkRecord, WalkSample, WalkSummary};
+pub use walk::{
+    Drive, ImpactLaw, Switch, Walk, WalkIntegrator, WalkOptions, WalkRecord, WalkSample,
+    WalkSummary,
+};
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
 pub const DEFAULT_CARRIAGE_MASS: f64 = 0.3815;

@@ -6,7 +6,9 @@ use std::collections::VecDeque;
 
 use crate::eom::{cross_inertia, GeneralisedEom, Gravity, Torque, TorqueLaw};
 use crate::error::{finite, non_negative};
-use crate::integrate::{Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, State};
+use crate::integrate::{
+    Adams, AdamsOptions, Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, State,
+};
 use crate::kinematics::Configuration;
 use crate::linkage::{Linkage, PlanarLinkage};
 use crate::math::{perp, Vec2};
@@ -62,6 +64,8 @@ pub struct WalkOptions {
     pub omega0: f64,
     /// Relative tolerance of the integrator. Default 1e-9.
     pub rtol: f64,
+    /// The integrator. Default DOPRI5.
+    pub integrator: WalkIntegrator,
     /// Most integrator steps (accepted and rejected) before [`Error::TooManySteps`].
     /// Default 1 000 000, about 30 min of walking at the default rtol; raise it for longer
     /// streamed walks ([`Machine::walk_with`]).
@@ -81,9 +85,22 @@ impl Default for WalkOptions {
             theta0: 0.0,
             omega0: 0.0,
             rtol: 1e-9,
+            integrator: WalkIntegrator::Dopri5,
             max_steps: 1_000_000,
         }
     }
+}
+
+/// The integrator of a walk. Both use the walk's `rtol` and `max_steps`, absolute
+/// tolerances 1e-12 rad and 1e-10 rad/s, and locate touch-downs to 1e-12 s.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum WalkIntegrator {
+    /// Dormand–Prince 5(4) ([`Dopri5`]): six evaluations per step.
+    #[default]
+    Dopri5,
+    /// Variable-order Adams–Bashforth–Moulton ([`Adams`]): two evaluations per step, a
+    /// restart at order 1 after every touch-down.
+    Adams,
 }
 
 /// A support change during a walk.
@@ -659,16 +676,11 @@ impl Machine {
             error: None,
             pending: None,
         };
-        let mut dopri = Dopri5::new(Dopri5Options {
-            rtol: options.rtol,
-            atol: [1e-12, 1e-10],
-            max_steps: options.max_steps,
-            ..Default::default()
-        })?;
         let dt = options.output_interval;
         let mut next = 0usize;
         let y0 = [options.theta0, options.omega0];
-        let outcome = dopri.integrate(&mut sys, 0.0, y0, options.duration, |r| {
+        let (atol, event_tolerance) = ([1e-12, 1e-10], 1e-12);
+        let observer = |r: Report<'_>| {
             if let Report::Step(s) = r {
                 // A sample at the end of the previous step waits for the support change
                 // that may happen there.
@@ -691,7 +703,25 @@ impl Machine {
                     next += 1;
                 }
             }
-        });
+        };
+        let outcome = match options.integrator {
+            WalkIntegrator::Dopri5 => Dopri5::new(Dopri5Options {
+                rtol: options.rtol,
+                atol,
+                max_steps: options.max_steps,
+                event_tolerance,
+                ..Default::default()
+            })?
+            .integrate(&mut sys, 0.0, y0, options.duration, observer),
+            WalkIntegrator::Adams => Adams::new(AdamsOptions {
+                rtol: options.rtol,
+                atol,
+                max_steps: options.max_steps,
+                event_tolerance,
+                ..Default::default()
+            })?
+            .integrate(&mut sys, 0.0, y0, options.duration, observer),
+        };
         if let Some((t, y)) = maker.pending.take() {
             maker.sample(t, y, &log, &mut sink);
         }

@@ -1,0 +1,646 @@
+//! Variable-step, variable-order Adams–Bashforth–Moulton in PECE mode.
+//!
+//! The formulas are not taken from tables: every step integrates the polynomial that
+//! interpolates the stored derivatives at the actual (unequal) past step ends, so any
+//! sequence of step sizes is exact for polynomials of the order in use. The past
+//! derivatives are kept as Newton divided differences anchored at the newest point,
+//! updated in O(k) per step; see `docs/theory.md`, "The Adams integrator".
+
+use super::events::{dispatch, EventScratch};
+use super::{
+    check_span, derivative, is_finite_state, Dense, EventAction, OdeSystem, Outcome, Report, State,
+    Stats, StepView, Termination,
+};
+use crate::{Error, Result};
+
+/// Highest order of the Adams–Bashforth predictor (the corrector is one order higher).
+const MAX_ORDER: usize = Adams::MAX_ORDER;
+
+/// Slots for divided differences and polynomial coefficients: the corrector and the
+/// order-raising estimate reach index `MAX_ORDER + 1`.
+const SLOTS: usize = MAX_ORDER + 2;
+
+/// The corrector polynomial of one step as dense output: y(t0 + s·h) =
+/// y0 + h Σⱼ `g[j]` ∫₀ˢ ωⱼ, ωⱼ(v) = Π_{i<j} (v − `nodes[i]`), over the first `terms`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct NewtonDense {
+    nodes: [f64; MAX_ORDER],
+    g: [State; MAX_ORDER + 1],
+    terms: usize,
+}
+
+impl NewtonDense {
+    /// y(t0 + s·h) − y0, for s in [0, 1]: the moments ∫₀ˢ v^q ωⱼ(v) dv by the recurrence
+    /// of `Adams::attempt`, from s^(q+1)/(q + 1).
+    pub(super) fn increment(&self, s: f64, h: f64) -> State {
+        let n = self.terms;
+        let mut moments = [0.0; MAX_ORDER + 1];
+        let mut power = s;
+        for (m, r) in moments[..n].iter_mut().zip(&RECIPROCALS) {
+            *m = power * r;
+            power *= s;
+        }
+        let mut sum = [self.g[0][0] * moments[0], self.g[0][1] * moments[0]];
+        for j in 1..n {
+            let sj = self.nodes[j - 1];
+            for q in 0..n - j {
+                moments[q] = moments[q + 1] - sj * moments[q];
+            }
+            sum[0] += self.g[j][0] * moments[0];
+            sum[1] += self.g[j][1] * moments[0];
+        }
+        [h * sum[0], h * sum[1]]
+    }
+}
+
+/// Safety factor of the step-size controller. The error of a high-order step grows
+/// steeply with h, so 0.9 (DOPRI5's) rejects one step in five on the four-bar bench and
+/// 0.8 one in twenty-five, at the same evaluation count.
+const SAFETY: f64 = 0.8;
+/// Largest ratio h_new / h after an accepted step.
+const GROW_MAX: f64 = 2.0;
+/// Smallest ratio h_new / h after an accepted step.
+const SHRINK_MAX_ACCEPTED: f64 = 0.5;
+/// Smallest ratio h_new / h after a rejected step.
+const SHRINK_MAX_REJECTED: f64 = 0.2;
+/// Target error norm of the first (order-1) step: a fraction of the tolerance, so the
+/// start phase does not begin with a rejection.
+const FIRST_STEP_ERROR: f64 = 0.01;
+
+/// Options of [`Adams`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdamsOptions {
+    /// Relative tolerance, dimensionless, ≥ 0. Default 1e-9.
+    pub rtol: f64,
+    /// Absolute tolerance per component `[θ, θ̇]` (rad and rad/s, or m and m/s), each > 0.
+    /// Default `[1e-12, 1e-12]`.
+    pub atol: State,
+    /// First step size, s; `None` (the default) chooses it from one probe evaluation.
+    pub initial_step: Option<f64>,
+    /// Largest step size, s. Default ∞. Also bounds how far apart two crossings of one
+    /// event function may be without being missed.
+    pub max_step: f64,
+    /// Smallest step size relative to the time reached, dimensionless: the integration
+    /// fails with [`Error::StepSizeUnderflow`] when the controller asks for
+    /// h < `min_step_relative` · max(|t|, 1 s). Default 1e-14.
+    pub min_step_relative: f64,
+    /// Most steps (accepted and rejected) one integration may take. Default 1 000 000.
+    pub max_steps: usize,
+    /// Width in t to which an event is located, s. Default 1e-12 s.
+    pub event_tolerance: f64,
+    /// Highest predictor order used, 1 ..= [`Adams::MAX_ORDER`]. Default [`Adams::MAX_ORDER`].
+    pub max_order: usize,
+}
+
+impl Default for AdamsOptions {
+    fn default() -> Self {
+        AdamsOptions {
+            rtol: 1e-9,
+            atol: [1e-12; 2],
+            initial_step: None,
+            max_step: f64::INFINITY,
+            min_step_relative: 1e-14,
+            max_steps: 1_000_000,
+            event_tolerance: 1e-12,
+            max_order: MAX_ORDER,
+        }
+    }
+}
+
+/// Adaptive Adams–Bashforth–Moulton multistep method of variable step and order
+/// (1 to [`Adams::MAX_ORDER`]) in PECE mode, with dense output and event location.
+///
+/// Each step of order k from tₙ with size h:
+/// - **P**: the Adams–Bashforth predictor integrates, over [tₙ, tₙ + h], the polynomial
+///   through the derivatives at the last k step ends (order k);
+/// - **E**: one derivative evaluation at the predicted state;
+/// - **C**: the Adams–Moulton corrector adds that point to the polynomial (order k + 1,
+///   local extrapolation); the difference corrector − predictor is the error estimate;
+/// - **E**: one derivative evaluation at the corrected state, stored for the next steps.
+///
+/// So an accepted step costs two evaluations and a rejected one one, whatever the order
+/// (DOPRI5 spends six or seven). At tight tolerances on smooth problems the order climbs
+/// to 8–12; how long the steps get then depends on how fast the solution's derivatives
+/// grow with their order: on the four-bar and the walking machine they stay near 1 ms at
+/// any order, as DOPRI5's do, so the gain is in evaluations per step (see
+/// `docs/performance.md`). The step ends' times may be anywhere: the coefficients are
+/// recomputed every step from the actual nodes (variable-coefficient form), not taken
+/// from a fixed-step table.
+///
+/// **Error norm** as [`Dopri5`](super::Dopri5): err = √(½ Σᵢ (eᵢ / skᵢ)²),
+/// skᵢ = atolᵢ + rtol · max(|yᵢ|, |yᵢ,new|), accepted when err ≤ 1. The same norm of the
+/// terms the orders k − 1 and k + 1 would add chooses the next order: the one allowing the
+/// longest step h · 0.8 · err^(−1/(order+1)), the ratio kept within [0.5, 2] (a rejected
+/// step shrinks by at most 5 and may drop one order).
+///
+/// **Start and restart** (at t0 and after every event that does not stop the run, since
+/// the handler may have switched the model): order 1, a first step from one probe
+/// evaluation, then a start phase that raises the order by one and at most doubles the
+/// step per step until a lower order would do as well. Frequent events therefore cost
+/// more than with a one-step method: on the walking machine (a touch-down every 56 ms)
+/// a good share of the steps are spent climbing back.
+///
+/// **Dense output**: the corrector polynomial itself (degree k + 1), as accurate as the
+/// step; events are located on it as for the other integrators.
+#[derive(Debug, Clone)]
+pub struct Adams {
+    options: AdamsOptions,
+    events: EventScratch,
+    history: History,
+}
+
+/// The past derivatives: step-end times x₀ (newest), x₁, … and the divided differences
+/// `e[j] = f[x₀, …, xⱼ]` (per component) anchored at the newest.
+#[derive(Debug, Clone)]
+struct History {
+    len: usize,
+    t: [f64; SLOTS],
+    e: [State; SLOTS],
+}
+
+impl History {
+    fn new() -> Self {
+        History {
+            len: 0,
+            t: [0.0; SLOTS],
+            e: [[0.0; 2]; SLOTS],
+        }
+    }
+
+    /// Forgets everything but the point (t, f).
+    fn restart(&mut self, t: f64, f: State) {
+        self.len = 1;
+        self.t[0] = t;
+        self.e[0] = f;
+    }
+
+    /// Makes (t_new, f) the newest point: `e[j]` ← f[t_new, x₀, …, x_{j−1}] for
+    /// j ≤ `upto` (≤ len), with `inv_d[j]` = 1/(t_new − xⱼ); keeps `upto` + 1 points.
+    fn push(&mut self, t_new: f64, f: State, inv_d: &[f64; SLOTS], upto: usize) {
+        let mut carry = f;
+        for (e, inv) in self.e[..upto].iter_mut().zip(inv_d) {
+            let old = *e;
+            *e = carry;
+            carry = [(carry[0] - old[0]) * inv, (carry[1] - old[1]) * inv];
+        }
+        self.e[upto] = carry;
+        self.t.copy_within(0..upto, 1);
+        self.t[0] = t_new;
+        self.len = upto + 1;
+    }
+}
+
+/// 1/(m + 1) for m = 0, 1, …: the integrals ∫₀¹ sᵐ ds.
+const RECIPROCALS: [f64; SLOTS] = {
+    let mut r = [0.0; SLOTS];
+    let mut m = 0;
+    while m < SLOTS {
+        r[m] = 1.0 / (m as f64 + 1.0);
+        m += 1;
+    }
+    r
+};
+
+impl Adams {
+    /// Highest order of the Adams–Bashforth predictor; the corrector is one order higher.
+    pub const MAX_ORDER: usize = 12;
+
+    /// An Adams integrator with these options.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `rtol` is negative or not finite, an `atol` component
+    /// is not finite and > 0, `initial_step` is given but not finite and > 0, `max_step` is
+    /// not > 0 (∞ allowed), `min_step_relative` is negative or not finite,
+    /// `event_tolerance` is not finite and > 0, or `max_order` is not in 1 ..= 12.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::integrate::{Adams, AdamsOptions};
+    /// assert!(Adams::new(AdamsOptions { max_order: 13, ..Default::default() }).is_err());
+    /// assert!(Adams::new(AdamsOptions::default()).is_ok());
+    /// ```
+    pub fn new(options: AdamsOptions) -> Result<Adams> {
+        use crate::error::{non_negative, positive};
+        non_negative(|| "Adams rtol".into(), options.rtol)?;
+        positive(|| "Adams atol[θ]".into(), options.atol[0])?;
+        positive(|| "Adams atol[θ̇]".into(), options.atol[1])?;
+        if let Some(h) = options.initial_step {
+            positive(|| "Adams initial step (s)".into(), h)?;
+        }
+        if options.max_step.is_nan() || options.max_step <= 0.0 {
+            return Err(Error::InvalidParameter {
+                item: "Adams max step (s)".into(),
+                value: options.max_step,
+                reason: "must be > 0 (∞ allowed)",
+            });
+        }
+        non_negative(
+            || "Adams relative min step".into(),
+            options.min_step_relative,
+        )?;
+        positive(|| "event tolerance (s)".into(), options.event_tolerance)?;
+        if !(1..=MAX_ORDER).contains(&options.max_order) {
+            return Err(Error::InvalidParameter {
+                item: "Adams max order".into(),
+                value: options.max_order as f64,
+                reason: "must be in 1 ..= 12",
+            });
+        }
+        Ok(Adams {
+            options,
+            events: EventScratch::default(),
+            history: History::new(),
+        })
+    }
+
+    /// The options this integrator was built with.
+    pub fn options(&self) -> &AdamsOptions {
+        &self.options
+    }
+
+    /// Integrates `sys` from `(t0, y0)` to `t_end` (s) with adaptive steps and orders,
+    /// reporting every accepted (possibly event-truncated) step and every event to
+    /// `observer`.
+    ///
+    /// # Errors
+    /// - [`Error::InvalidParameter`] if a time or the initial state is not finite, or
+    ///   `t_end < t0`;
+    /// - [`Error::StepSizeUnderflow`] when the controller asks for a step below
+    ///   `min_step_relative` · max(|t|, 1 s) (a singularity or a finite-time blow-up);
+    /// - [`Error::TooManySteps`] when `max_steps` steps did not reach `t_end`;
+    /// - [`Error::NonFinite`] if a derivative, an event function or a reset state is NaN
+    ///   or infinite (a non-finite *predicted state* only rejects the step);
+    /// - any error of the system, unchanged.
+    ///
+    /// # Example
+    /// The harmonic oscillator over ten periods, against cos t:
+    /// ```
+    /// use linkdyn::integrate::{Adams, AdamsOptions, OdeSystem, State};
+    ///
+    /// struct Oscillator;
+    /// impl OdeSystem for Oscillator {
+    ///     fn derivative(&mut self, _t: f64, y: State) -> linkdyn::Result<State> {
+    ///         Ok([y[1], -y[0]])
+    ///     }
+    /// }
+    /// let t_end = 20.0 * std::f64::consts::PI;
+    /// let options = AdamsOptions { rtol: 1e-10, ..Default::default() };
+    /// let out = Adams::new(options)?.integrate(&mut Oscillator, 0.0, [1.0, 0.0], t_end, |_| {})?;
+    /// assert!((out.y[0] - 1.0).abs() < 1e-8 && out.y[1].abs() < 1e-8);
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn integrate<S, F>(
+        &mut self,
+        sys: &mut S,
+        t0: f64,
+        y0: State,
+        t_end: f64,
+        mut observer: F,
+    ) -> Result<Outcome>
+    where
+        S: OdeSystem + ?Sized,
+        F: FnMut(Report<'_>),
+    {
+        check_span(t0, y0, t_end)?;
+        let o = self.options;
+        let mut stats = Stats::default();
+        let (mut t, mut y) = (t0, y0);
+        self.events.start(sys, t, y, None, &mut stats)?;
+        let f0 = derivative(sys, t, y, &mut stats)?;
+        if t_end == t0 {
+            return Ok(Outcome {
+                t,
+                y,
+                termination: Termination::EndTime,
+                stats,
+            });
+        }
+        self.history.restart(t, f0);
+        let mut h = match o.initial_step {
+            Some(h) => h,
+            None => self.initial_step(sys, t, y, f0, t_end, &mut stats)?,
+        };
+        let mut order = 1;
+        let mut starting = true;
+        while t < t_end {
+            let steps = stats.accepted + stats.rejected;
+            if steps >= o.max_steps {
+                return Err(Error::TooManySteps {
+                    t,
+                    steps,
+                    theta: y[0],
+                    omega: y[1],
+                });
+            }
+            h = h.min(o.max_step);
+            if h < o.min_step_relative * t.abs().max(1.0) || t + h == t {
+                return Err(Error::StepSizeUnderflow {
+                    t,
+                    step: h,
+                    theta: y[0],
+                    omega: y[1],
+                });
+            }
+            let last = t + 1.01 * h >= t_end;
+            if last {
+                h = t_end - t;
+            }
+            let t1 = if last { t_end } else { t + h };
+            let step = self.attempt(sys, y, t1, h, order, &mut stats)?;
+            let step = match step {
+                Some(s) if s.err[1] <= 1.0 => s,
+                rejected => {
+                    // Rejected, or a state overflowed: shrink, perhaps lower the order.
+                    stats.rejected += 1;
+                    starting = false;
+                    let shrink = match rejected {
+                        None => SHRINK_MAX_REJECTED,
+                        Some(s) => {
+                            let (k, r) = s.best_order(order, false);
+                            order = k;
+                            r.clamp(SHRINK_MAX_REJECTED, SAFETY)
+                        }
+                    };
+                    h *= shrink;
+                    continue;
+                }
+            };
+            let view = StepView {
+                t0: t,
+                t1,
+                y0: y,
+                y1: step.y1,
+                h,
+                dense: Dense::Adams(step.dense),
+            };
+            match self
+                .events
+                .check(sys, &view, o.event_tolerance, &mut stats)?
+            {
+                None => {
+                    let can_raise = order < o.max_order;
+                    let (k, ratio) =
+                        if starting && can_raise && (order == 1 || step.err[0] > step.err[1]) {
+                            // Start phase: a lower order would not do as well, so go up.
+                            (order + 1, step.ratio(order))
+                        } else {
+                            starting = false;
+                            step.best_order(order, can_raise)
+                        };
+                    order = k;
+                    h *= ratio.clamp(SHRINK_MAX_ACCEPTED, GROW_MAX);
+                    // Keep what the next step (and its order-raising estimate) can use.
+                    let f1 = derivative(sys, t1, step.y1, &mut stats)?;
+                    let upto = self.history.len.min(order + 1).min(step.n_inv);
+                    self.history.push(t1, f1, &step.inv_d, upto);
+                    stats.accepted += 1;
+                    observer(Report::Step(&view));
+                    (t, y) = (t1, step.y1);
+                }
+                Some(located) => {
+                    let record = dispatch(sys, located, &view, &mut observer, &mut stats)?;
+                    if record.action == EventAction::Stop {
+                        return Ok(Outcome {
+                            t: record.t,
+                            y: record.after,
+                            termination: Termination::Event {
+                                index: record.index,
+                            },
+                            stats,
+                        });
+                    }
+                    // The handler may have switched the model: the stored derivatives
+                    // belong to the old one, so start afresh at order 1.
+                    (t, y) = (record.t, record.after);
+                    let f = derivative(sys, t, y, &mut stats)?;
+                    self.history.restart(t, f);
+                    let fresh = match o.initial_step {
+                        Some(h0) => h0,
+                        None => self.initial_step(sys, t, y, f, t_end, &mut stats)?,
+                    };
+                    h = fresh.min(h);
+                    order = 1;
+                    starting = true;
+                    self.events
+                        .start(sys, t, y, Some(record.index), &mut stats)?;
+                }
+            }
+        }
+        Ok(Outcome {
+            t,
+            y,
+            termination: Termination::EndTime,
+            stats,
+        })
+    }
+
+    /// One PEC step of order `order` and size h from the newest history point (state y) to
+    /// t1. `None` if the predicted or corrected state is not finite.
+    ///
+    /// With s = (t − tₙ)/h and the past nodes sⱼ = (xⱼ − tₙ)/h, the Newton basis
+    /// ωⱼ(s) = Π_{i<j} (s − sᵢ) integrates to wⱼ = ∫₀¹ ωⱼ; with Gⱼ = hʲ f[x₀, …, xⱼ] the
+    /// predictor is y + h Σ_{j<k} Gⱼ wⱼ, and the corrector adds h Ĝₖ wₖ, Ĝₖ the same
+    /// coefficient with the new point (t1, f(t1, y_pred)) in place of xₖ.
+    fn attempt<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        y: State,
+        t1: f64,
+        h: f64,
+        order: usize,
+        stats: &mut Stats,
+    ) -> Result<Option<Attempt>> {
+        let hist = &self.history;
+        let k = order;
+        let t_n = hist.t[0];
+        // The order-raising estimate needs one past point more than the step uses.
+        let top = if hist.len > k && k < self.options.max_order {
+            k + 1
+        } else {
+            k
+        };
+        // Nodes and integrated basis: with the moments Mⱼ(q) = ∫₀¹ s^q ωⱼ(s) ds,
+        // M₀(q) = 1/(q + 1) and M_{j+1}(q) = Mⱼ(q + 1) − sⱼ Mⱼ(q); wⱼ = Mⱼ(0).
+        let mut nodes = [0.0; MAX_ORDER];
+        let mut w = [0.0; SLOTS];
+        let mut moments = RECIPROCALS;
+        w[0] = 1.0;
+        for j in 0..top {
+            let sj = (hist.t[j] - t_n) / h;
+            if j < MAX_ORDER {
+                nodes[j] = sj;
+            }
+            for q in 0..top - j {
+                moments[q] = moments[q + 1] - sj * moments[q];
+            }
+            w[j + 1] = moments[0];
+        }
+        // Predictor.
+        let mut g = [[0.0; 2]; SLOTS];
+        let mut sum = [0.0; 2];
+        let mut hk = 1.0;
+        for j in 0..k {
+            g[j] = [hist.e[j][0] * hk, hist.e[j][1] * hk];
+            sum[0] += g[j][0] * w[j];
+            sum[1] += g[j][1] * w[j];
+            hk *= h;
+        }
+        let predicted = [y[0] + h * sum[0], y[1] + h * sum[1]];
+        if !is_finite_state(&predicted) {
+            return Ok(None);
+        }
+        let fp = derivative(sys, t1, predicted, stats)?;
+        // Divided differences with the new point: ĝⱼ = f[t1, x₀, …, x_{j−1}].
+        let n_inv = hist.len.min(k + 2).min(MAX_ORDER);
+        let mut inv_d = [0.0; SLOTS];
+        for (inv, &x) in inv_d[..n_inv].iter_mut().zip(&hist.t) {
+            *inv = 1.0 / (t1 - x);
+        }
+        let mut ext = [fp; 3]; // ĝ_{k−1}, ĝₖ, ĝ_{k+1}
+        let mut carry = fp;
+        for j in 1..=top {
+            let inv = inv_d[j - 1];
+            let e = hist.e[j - 1];
+            carry = [(carry[0] - e[0]) * inv, (carry[1] - e[1]) * inv];
+            if j + 1 >= k && j <= k + 1 {
+                ext[j + 1 - k] = carry;
+            }
+        }
+        let term = |which: usize| -> State {
+            // hʲ⁺¹ ĝⱼ wⱼ for j = k − 1 + which
+            let scale = match which {
+                0 => hk, // h · h^(k−1)
+                1 => hk * h,
+                _ => hk * h * h,
+            } * w[k + which - 1];
+            [ext[which][0] * scale, ext[which][1] * scale]
+        };
+        let correction = term(1);
+        let y1 = [predicted[0] + correction[0], predicted[1] + correction[1]];
+        if !is_finite_state(&y1) {
+            return Ok(None);
+        }
+        let o = &self.options;
+        let sk = [
+            o.atol[0] + o.rtol * y[0].abs().max(y1[0].abs()),
+            o.atol[1] + o.rtol * y[1].abs().max(y1[1].abs()),
+        ];
+        let norm = |e: State| -> f64 {
+            let n = (0.5 * ((e[0] / sk[0]).powi(2) + (e[1] / sk[1]).powi(2))).sqrt();
+            if n.is_finite() {
+                n
+            } else {
+                f64::INFINITY
+            }
+        };
+        let err = [
+            if k >= 2 { norm(term(0)) } else { f64::NAN },
+            norm(correction),
+            if top > k { norm(term(2)) } else { f64::NAN },
+        ];
+        // Dense output: the corrector polynomial in Newton form, Ĝₖ last.
+        g[k] = [ext[1][0] * hk, ext[1][1] * hk];
+        Ok(Some(Attempt {
+            y1,
+            err,
+            dense: NewtonDense {
+                nodes,
+                g: std::array::from_fn(|j| if j <= k { g[j] } else { [0.0; 2] }),
+                terms: k + 1,
+            },
+            inv_d,
+            n_inv,
+        }))
+    }
+
+    /// A first step for order 1: one explicit Euler probe estimates ‖y″‖ in the error
+    /// norm, and h makes the Euler error ½ h² ‖y″‖ a small fraction of the tolerance.
+    fn initial_step<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t: f64,
+        y: State,
+        f0: State,
+        t_end: f64,
+        stats: &mut Stats,
+    ) -> Result<f64> {
+        let o = &self.options;
+        let sk: State = std::array::from_fn(|i| o.atol[i] + o.rtol * y[i].abs());
+        let norm2 = |v: &State| (0..2).map(|i| (v[i] / sk[i]).powi(2)).sum::<f64>();
+        let (dnf, dny) = (norm2(&f0), norm2(&y));
+        let span = t_end - t;
+        let mut h0 = if dnf <= 1e-10 || dny <= 1e-10 {
+            1e-6
+        } else {
+            (dny / dnf).sqrt() * 0.01
+        };
+        h0 = h0.min(o.max_step).min(span);
+        let probe: State = std::array::from_fn(|i| y[i] + h0 * f0[i]);
+        let f1 = if is_finite_state(&probe) {
+            stats.derivative_evaluations += 1;
+            sys.derivative(t + h0, probe)?
+        } else {
+            f0
+        };
+        let diff: State = std::array::from_fn(|i| f1[i] - f0[i]);
+        let der2 = (0.5 * norm2(&diff)).sqrt() / h0;
+        let h1 = if der2.is_finite() && der2 > 1e-15 {
+            (2.0 * FIRST_STEP_ERROR / der2).sqrt()
+        } else {
+            (h0 * 1e-3).max(1e-6)
+        };
+        let h = (100.0 * h0).min(h1).min(o.max_step).min(span);
+        let floor = o.min_step_relative * t.abs().max(1.0);
+        Ok(if h.is_finite() && h > floor { h } else { h0 })
+    }
+}
+
+/// Outcome of one attempted step.
+struct Attempt {
+    y1: State,
+    /// Error norms of the terms of orders k − 1, k (the step's estimate) and k + 1; NaN
+    /// where not available.
+    err: [f64; 3],
+    /// The step's dense output.
+    dense: NewtonDense,
+    /// 1/(t1 − xⱼ) for the first `n_inv` history points, for the history update.
+    inv_d: [f64; SLOTS],
+    n_inv: usize,
+}
+
+impl Attempt {
+    /// Step ratio h_new / h that order k − 1 + `which` would allow, as its logarithm.
+    fn log_ratio_of(&self, which: usize, order: usize) -> f64 {
+        let err = self.err[which];
+        let p = (order + which) as f64; // error ∝ h^(order − 1 + which + 1)
+        if err > 0.0 {
+            SAFETY.ln() - err.ln() / p
+        } else {
+            GROW_MAX.ln()
+        }
+    }
+
+    /// Step ratio at the current order.
+    fn ratio(&self, order: usize) -> f64 {
+        self.log_ratio_of(1, order).exp()
+    }
+
+    /// The order among k − 1, k and (if allowed and estimated) k + 1 that allows the
+    /// longest next step, with that step ratio.
+    fn best_order(&self, order: usize, can_raise: bool) -> (usize, f64) {
+        let mut best = (order, self.log_ratio_of(1, order));
+        if order >= 2 && !self.err[0].is_nan() {
+            let r = self.log_ratio_of(0, order);
+            if r > best.1 {
+                best = (order - 1, r);
+            }
+        }
+        if can_raise && !self.err[2].is_nan() {
+            let r = self.log_ratio_of(2, order);
+            if r > best.1 {
+                best = (order + 1, r);
+            }
+        }
+        (best.0, best.1.exp())
+    }
+}
