@@ -1,7 +1,7 @@
 //! Generalised EOM evaluation and integration: I, C, M (with the linkage solve) for the
 //! closed-form and the generic four-bar and for the Jansen-type eight-bar leg, the EOM's
 //! own share at a solved four-bar configuration, and one simulated second of a
-//! motor-driven four-bar with DOPRI5 at rtol 1e-9.
+//! motor-driven four-bar at rtol 1e-9 with DOPRI5 and with the Adams integrator.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use linkdyn::integrate::{Adams, AdamsOptions, Dopri5, Dopri5Options, OdeSystem, State};
@@ -166,15 +166,20 @@ fn eom(c: &mut Criterion) {
     let out = dopri
         .integrate(&mut sys, 0.0, [0.0, 20.0], 1.0, |_| {})
         .expect("integrates");
-    eprintln!(
-        "four-bar, 1 s at rtol 1e-9: {} steps ({} rejected), {} derivative evaluations, \
-         θ(1 s) = {:.3} rad, θ̇ = {:.3} rad/s",
-        out.stats.accepted,
-        out.stats.rejected,
-        out.stats.derivative_evaluations,
-        out.y[0],
-        out.y[1]
-    );
+    let adams_out = adams
+        .integrate(&mut sys, 0.0, [0.0, 20.0], 1.0, |_| {})
+        .expect("integrates");
+    for (name, out) in [("DOPRI5", out), ("Adams", adams_out)] {
+        eprintln!(
+            "four-bar, 1 s at rtol 1e-9, {name}: {} steps ({} rejected), {} derivative \
+             evaluations, θ(1 s) = {:.9} rad, θ̇ = {:.9} rad/s",
+            out.stats.accepted,
+            out.stats.rejected,
+            out.stats.derivative_evaluations,
+            out.y[0],
+            out.y[1]
+        );
+    }
 }
 
 criterion_group!(benches, eom);

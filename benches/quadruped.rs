@@ -1,9 +1,12 @@
 //! The walking machine: one I, C, M evaluation of the whole 28-body machine (solve from
 //! the previous θ included; issue 7 target ≤ 1.5 µs), structural and forced-Newton paths,
-//! and 10 s of walking with located touch-downs at rtol 1e-9 (target ≤ 20 ms).
+//! and 10 s of walking with located touch-downs at rtol 1e-9 (target ≤ 20 ms), with DOPRI5
+//! and with the Adams integrator.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use linkdyn::quadruped::{CrankArrangement, LegDimensions, Machine, MassAssumptions, WalkOptions};
+use linkdyn::quadruped::{
+    CrankArrangement, LegDimensions, Machine, MassAssumptions, WalkIntegrator, WalkOptions,
+};
 use linkdyn::{Linkage, SolveMethod, SolverOptions};
 use std::hint::black_box;
 use std::time::Duration;
@@ -50,19 +53,26 @@ fn quadruped(c: &mut Criterion) {
         });
     }
     g.sample_size(10).measurement_time(Duration::from_secs(8));
-    g.bench_function("walk_10s_rtol1e-9_events", |b| {
-        b.iter(|| {
-            black_box(
-                m.walk(&WalkOptions {
-                    duration: 10.0,
-                    rtol: 1e-9,
-                    ..Default::default()
-                })
-                .expect("walks")
-                .steps,
-            )
-        })
-    });
+    // The same walk with the Adams integrator beside DOPRI5 (the issue's case).
+    for (name, integrator) in [
+        ("walk_10s_rtol1e-9_events", WalkIntegrator::Dopri5),
+        ("walk_10s_rtol1e-9_events_adams", WalkIntegrator::Adams),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    m.walk(&WalkOptions {
+                        duration: 10.0,
+                        rtol: 1e-9,
+                        integrator,
+                        ..Default::default()
+                    })
+                    .expect("walks")
+                    .steps,
+                )
+            })
+        });
+    }
     g.finish();
 }
 

@@ -3,7 +3,7 @@
 #![cfg(feature = "serde")]
 
 use linkdyn::model::{
-    BodyPointSpec, BodySpec, ConstantTorqueSpec, GravitySpec, InitialSpec, InputSpec,
+    AdamsSpec, BodyPointSpec, BodySpec, ConstantTorqueSpec, GravitySpec, InitialSpec, InputSpec,
     IntegratorSpec, JointSpec, LoadSpec, MassSpec, ModelFile, PointForceSpec, PrismaticSpec,
     RevoluteSpec, Rk4Spec, RollingSpec, RunSpec, SolverSpec, SpringDamperSpec, TorqueLawSpec,
     TorqueSpec, TorsionSpringDamperSpec,
@@ -194,6 +194,7 @@ fn a_rolling_pair_round_trips_through_json() {
 
 /// Each malformed file and the field its error must name.
 const BAD: &[(&str, &str)] = &[
+    ("adams_order_too_high.json", "run.integrator.max_order"),
     ("all_massless.json", "bodies"),
     ("does_not_assemble.json", "input.theta"),
     ("ground_with_mass.json", "bodies[0].mass"),
@@ -267,6 +268,45 @@ fn example_file_runs_and_balances() {
         run.relative_balance_error() < 1e-9,
         "{:e}",
         run.relative_balance_error()
+    );
+}
+
+#[test]
+fn the_example_with_the_adams_integrator_round_trips_agrees_and_balances() {
+    let dopri = ModelFile::read(&example_path()).unwrap();
+    let mut adams = dopri.clone();
+    adams.run.integrator = IntegratorSpec::Adams(AdamsSpec {
+        rtol: 1e-10,
+        atol: [1e-10, 1e-10],
+        max_step: None,
+        max_steps: 100_000,
+        max_order: 12,
+    });
+    let text = adams.to_json().unwrap();
+    assert!(text.contains(r#""method": "adams""#), "{text}");
+    assert_eq!(ModelFile::from_json(&text).unwrap(), adams);
+    let last = |file: &ModelFile| {
+        let model = file.build().unwrap();
+        let run = model.simulation().unwrap().run(model.initial).unwrap();
+        assert!(
+            run.relative_balance_error() < 1e-9,
+            "{:e}",
+            run.relative_balance_error()
+        );
+        run.samples.last().unwrap().clone()
+    };
+    let (a, d) = (last(&adams), last(&dopri));
+    assert!(
+        (a.theta - d.theta).abs() < 1e-7,
+        "{} vs {}",
+        a.theta,
+        d.theta
+    );
+    assert!(
+        (a.omega - d.omega).abs() < 1e-6,
+        "{} vs {}",
+        a.omega,
+        d.omega
     );
 }
 

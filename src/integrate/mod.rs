@@ -1,10 +1,12 @@
 //! Time integration of a single-DOF state (θ, θ̇) with located events.
 //!
-//! Two integrators share one event machinery:
+//! Three integrators share one event machinery:
 //!
 //! - [`Rk4`]: the classical fixed-step Runge–Kutta method of order 4, with a cubic Hermite
 //!   interpolant between step ends for dense output and event location;
-//! - [`Dopri5`]: the adaptive Dormand–Prince 5(4) pair with Hairer's 4th-order dense output.
+//! - [`Dopri5`]: the adaptive Dormand–Prince 5(4) pair with Hairer's 4th-order dense output;
+//! - [`Adams`]: the adaptive Adams–Bashforth–Moulton multistep method of variable order
+//!   (1–12), two evaluations per step, its corrector polynomial as dense output.
 //!
 //! A model implements [`OdeSystem`] (one required method, `derivative`) and optionally event
 //! functions gᵢ(t, y). After every accepted step each gᵢ is evaluated at the step end; a
@@ -252,8 +254,8 @@ impl StepView {
 
     /// Dense output: the state at time `t` (s), which is clamped to `[t0, t1]`.
     ///
-    /// Fourth-order accurate for both integrators (DOPRI5's continuous extension; the
-    /// cubic Hermite interpolant for RK4). At `t0` and `t1` it returns the end states.
+    /// Fourth-order accurate for DOPRI5 (its continuous extension) and RK4 (the cubic
+    /// Hermite interpolant); for [`Adams`] the corrector polynomial, of the step's order. At `t0` and `t1` it returns the end states.
     ///
     /// # Example
     /// ```

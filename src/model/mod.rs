@@ -22,17 +22,17 @@
 mod spec;
 
 pub use spec::{
-    BodyPointSpec, BodySpec, ConstantTorqueSpec, Dopri5Spec, GravitySpec, InitialSpec, InputSpec,
-    IntegratorSpec, JointSpec, LoadSpec, MassSpec, ModelFile, MotorLineSpec, PointForceSpec,
-    PrismaticSpec, RevoluteSpec, Rk4Spec, RollingSpec, RunSpec, SolverSpec, SpringDamperSpec,
-    TorqueLawSpec, TorqueSpec, TorsionSpringDamperSpec, FORMAT_VERSION,
+    AdamsSpec, BodyPointSpec, BodySpec, ConstantTorqueSpec, Dopri5Spec, GravitySpec, InitialSpec,
+    InputSpec, IntegratorSpec, JointSpec, LoadSpec, MassSpec, ModelFile, MotorLineSpec,
+    PointForceSpec, PrismaticSpec, RevoluteSpec, Rk4Spec, RollingSpec, RunSpec, SolverSpec,
+    SpringDamperSpec, TorqueLawSpec, TorqueSpec, TorsionSpringDamperSpec, FORMAT_VERSION,
 };
 
 use crate::eom::{
     GeneralisedEom, Gravity, Load, MassProperties, PointForce, SpringDamper, Torque, TorqueLaw,
     TorsionSpringDamper,
 };
-use crate::integrate::{Dopri5Options, Rk4Options};
+use crate::integrate::{AdamsOptions, Dopri5Options, Rk4Options};
 use crate::linkage::{BodyId, Linkage, PlanarBuilder, PlanarLinkage, SolverOptions};
 use crate::math::Vec2;
 use crate::simulate::{InitialState, Method, Simulation, SimulationOptions};
@@ -95,6 +95,17 @@ fn check(field: impl FnOnce() -> String, value: f64, rule: Rule) -> Result<()> {
     } else {
         Err(fault(field(), format!("must be {want}, got {value}")))
     }
+}
+
+/// The adaptive integrators' tolerances and largest step.
+fn check_tolerances(rtol: f64, atol: [f64; 2], max_step: Option<f64>) -> Result<()> {
+    check(|| "run.integrator.rtol".into(), rtol, Rule::NonNegative)?;
+    check(|| "run.integrator.atol[0]".into(), atol[0], Rule::Positive)?;
+    check(|| "run.integrator.atol[1]".into(), atol[1], Rule::Positive)?;
+    if let Some(h) = max_step {
+        check(|| "run.integrator.max_step".into(), h, Rule::Positive)?;
+    }
+    Ok(())
 }
 
 fn check_point(field: &str, p: [f64; 2]) -> Result<()> {
@@ -640,17 +651,35 @@ impl ModelFile {
                 max_step,
                 max_steps,
             }) => {
-                check(|| "run.integrator.rtol".into(), rtol, Rule::NonNegative)?;
-                check(|| "run.integrator.atol[0]".into(), atol[0], Rule::Positive)?;
-                check(|| "run.integrator.atol[1]".into(), atol[1], Rule::Positive)?;
-                if let Some(h) = max_step {
-                    check(|| "run.integrator.max_step".into(), h, Rule::Positive)?;
-                }
+                check_tolerances(rtol, atol, max_step)?;
                 Method::Dopri5(Dopri5Options {
                     rtol,
                     atol,
                     max_step: max_step.unwrap_or(f64::INFINITY),
                     max_steps,
+                    ..Default::default()
+                })
+            }
+            IntegratorSpec::Adams(AdamsSpec {
+                rtol,
+                atol,
+                max_step,
+                max_steps,
+                max_order,
+            }) => {
+                check_tolerances(rtol, atol, max_step)?;
+                if !(1..=crate::integrate::Adams::MAX_ORDER).contains(&max_order) {
+                    return Err(fault(
+                        "run.integrator.max_order",
+                        format!("must be in 1 ..= 12, got {max_order}"),
+                    ));
+                }
+                Method::Adams(AdamsOptions {
+                    rtol,
+                    atol,
+                    max_step: max_step.unwrap_or(f64::INFINITY),
+                    max_steps,
+                    max_order,
                     ..Default::default()
                 })
             }

@@ -393,14 +393,17 @@ pub enum IntegratorSpec {
     Dopri5(Dopri5Spec),
     /// Fixed-step classical Runge–Kutta 4.
     Rk4(Rk4Spec),
+    /// Variable-order Adams–Bashforth–Moulton.
+    Adams(AdamsSpec),
 }
 
 impl<'de> Deserialize<'de> for IntegratorSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (tag, value) = split_tag(d, "method", &["dopri5", "rk4"])?;
+        let (tag, value) = split_tag(d, "method", &["dopri5", "rk4", "adams"])?;
         Ok(match tag.as_str() {
             "dopri5" => IntegratorSpec::Dopri5(inner(value)?),
             "rk4" => IntegratorSpec::Rk4(inner(value)?),
+            "adams" => IntegratorSpec::Adams(inner(value)?),
             _ => return Err(D::Error::custom(format!("{AT}{tag}`: unknown variant"))),
         })
     }
@@ -422,6 +425,27 @@ pub struct Dopri5Spec {
     /// Most steps. Default 1 000 000.
     #[serde(default = "default_max_steps")]
     pub max_steps: usize,
+}
+
+/// Variable-order Adams–Bashforth–Moulton: DOPRI5's settings plus the highest order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdamsSpec {
+    /// Relative tolerance, ≥ 0. Default 1e-9.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Absolute tolerances of θ and θ̇, > 0. Default \[1e-12, 1e-12\].
+    #[serde(default = "default_atol")]
+    pub atol: [f64; 2],
+    /// Largest step, s, > 0; absent = unbounded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
+    /// Most steps. Default 1 000 000.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
+    /// Highest predictor order, 1 ..= 12. Default 12.
+    #[serde(default = "default_max_order")]
+    pub max_order: usize,
 }
 
 /// Fixed-step classical Runge–Kutta 4.
@@ -454,6 +478,9 @@ fn default_atol() -> [f64; 2] {
 }
 fn default_max_steps() -> usize {
     crate::integrate::Dopri5Options::default().max_steps
+}
+fn default_max_order() -> usize {
+    crate::integrate::Adams::MAX_ORDER
 }
 
 /// Marks the field path of an error inside a tagged object, so the reader can extend the

@@ -50,8 +50,8 @@ pub use trajectory::{Sample, SimulationFailure, Trajectory};
 use crate::eom::GeneralisedEom;
 use crate::error::{finite, positive};
 use crate::integrate::{
-    Direction, Dopri5, Dopri5Options, EventAction, EventRecord, OdeSystem, Report, Rk4, Rk4Options,
-    State, StepView,
+    Adams, AdamsOptions, Direction, Dopri5, Dopri5Options, EventAction, EventRecord, OdeSystem,
+    Report, Rk4, Rk4Options, State, StepView,
 };
 use crate::kinematics::Configuration;
 use crate::linkage::Linkage;
@@ -65,6 +65,8 @@ pub enum Method {
     Dopri5(Dopri5Options),
     /// Fixed-step classical Runge–Kutta 4 ([`Rk4`]).
     Rk4(Rk4Options),
+    /// Variable-order Adams–Bashforth–Moulton ([`Adams`]).
+    Adams(AdamsOptions),
 }
 
 impl Default for Method {
@@ -150,6 +152,7 @@ impl<'e, L: Linkage> Simulation<'e, L> {
         match options.method {
             Method::Dopri5(o) => drop(Dopri5::new(o)?),
             Method::Rk4(o) => drop(Rk4::new(o)?),
+            Method::Adams(o) => drop(Adams::new(o)?),
         }
         Ok(Self {
             eom,
@@ -260,6 +263,7 @@ impl<'e, L: Linkage> Simulation<'e, L> {
                 Dopri5::new(o)?.integrate(&mut sys, initial.t, y0, t_end, observer)
             }
             Method::Rk4(o) => Rk4::new(o)?.integrate(&mut sys, initial.t, y0, t_end, observer),
+            Method::Adams(o) => Adams::new(o)?.integrate(&mut sys, initial.t, y0, t_end, observer),
         });
         let outcome = outcome.and_then(|o| abort.borrow_mut().take().map_or(Ok(o), Err));
         let outcome = outcome.and_then(|o| ledger.finish(o.t, o.y).map(|()| o));
