@@ -232,6 +232,8 @@ struct WalkSystem<'m> {
     lost: f64,
     work: f64,
     others: [Leg; 3],
+    /// [`Machine::foot_local`] of each leg, m: computed once, as it rotates by β.
+    feet_local: [Vec2; 4],
     /// When the machine came to rest in double support with no foot able to lift, s.
     stalled: Option<f64>,
 }
@@ -257,11 +259,18 @@ fn drive_angle(drive: Drive, cfg: &Configuration) -> f64 {
 
 impl WalkSystem<'_> {
     fn foot(&self, cfg: &Configuration, leg: Leg) -> crate::kinematics::PointKinematics {
-        cfg.point(
-            bodies::leg_link(leg.index(), 8),
-            self.machine.foot_local(leg),
-        )
+        foot_point(cfg, &self.feet_local, leg)
     }
+}
+
+/// Leg `leg`'s foot in `cfg` from the feet's local coordinates `feet_local` (m).
+#[inline]
+fn foot_point(
+    cfg: &Configuration,
+    feet_local: &[Vec2; 4],
+    leg: Leg,
+) -> crate::kinematics::PointKinematics {
+    cfg.point(bodies::leg_link(leg.index(), 8), feet_local[leg.index()])
 }
 
 impl OdeSystem for WalkSystem<'_> {
@@ -274,8 +283,10 @@ impl OdeSystem for WalkSystem<'_> {
     }
     fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
         self.eom.linkage().solve(y[0], &mut self.cfg)?;
+        // Only the heights: with the feet's local points at hand the foot's h and h′ are
+        // never computed.
         for (o, leg) in out.iter_mut().zip(self.others) {
-            *o = self.foot(&self.cfg, leg).position.y;
+            *o = foot_point(&self.cfg, &self.feet_local, leg).position.y;
         }
         Ok(())
     }
@@ -388,6 +399,10 @@ struct PhaseLog {
 struct SampleMaker<'m> {
     machine: &'m Machine,
     options: &'m WalkOptions,
+    /// [`Machine::foot_local`] of each leg, m.
+    feet_local: [Vec2; 4],
+    /// The gravity of `options` in the ground frame, m/s².
+    gravity: Vec2,
     eom: GeneralisedEom<PlanarLinkage>,
     cfg: Configuration,
     current: Phase,
@@ -444,25 +459,24 @@ impl SampleMaker<'_> {
         let residual = eom.linkage().residual(cfg);
         let frame = cfg.body(bodies::FRAME);
         let a = cfg.point(bodies::FRAME, Vec2::zeros());
-        let mut feet = [Vec2::zeros(); 4];
-        for leg in Leg::ALL {
-            feet[leg.index()] = cfg
-                .point(
-                    bodies::leg_link(leg.index(), 8),
-                    self.machine.foot_local(leg),
-                )
-                .position;
-        }
+        let feet = Leg::ALL.map(|leg| foot_point(cfg, &self.feet_local, leg).position);
         // ½·I·θ̇² with the I of `terms` (the same sum `kinetic_energy` would redo).
         let kinetic = 0.5 * terms.inertia * y[1] * y[1];
-        let potential = eom.potential_energy(cfg);
+        // The ground forces' pass over the centres of gravity also sums V = −Σ m g·r_g.
+        let ground = self.machine.ground_balance(
+            eom,
+            cfg,
+            feet[ph.support.index()],
+            (y[1], terms.acceleration),
+            self.gravity,
+            options,
+        )?;
+        let potential = ground.potential;
+        debug_assert_eq!(potential.to_bits(), eom.potential_energy(cfg).to_bits());
         let drive_work = ph.work_before
             + (-options.torque) * (drive_angle(options.drive, cfg) - ph.drive_angle_start);
         let balance = kinetic + potential + ph.lost_before - drive_work;
         let e_ref = *self.e0.get_or_insert(balance);
-        let (foot_force, wheel_force) =
-            self.machine
-                .ground_forces(eom, cfg, ph.support, y[1], terms.acceleration, options)?;
         let sum = &mut self.summary;
         sum.energy_balance_error = sum.energy_balance_error.max((balance - e_ref).abs());
         sum.loop_residual = sum.loop_residual.max(residual);
@@ -478,8 +492,8 @@ impl SampleMaker<'_> {
             carriage_acceleration: a.h * terms.acceleration + a.h_prime * y[1] * y[1],
             pitch: frame.angle,
             feet,
-            foot_force,
-            wheel_force,
+            foot_force: ground.foot_force,
+            wheel_force: ground.wheel_force,
             kinetic,
             potential,
             drive_work,
@@ -629,6 +643,7 @@ impl Machine {
             lost: 0.0,
             work: 0.0,
             others: others(support),
+            feet_local: Leg::ALL.map(|leg| self.foot_local(leg)),
             stalled: None,
         };
         // The samples are made on a second copy of the model, as the integrator's copy
@@ -636,6 +651,8 @@ impl Machine {
         let mut maker = SampleMaker {
             machine: self,
             options,
+            feet_local: sys.feet_local,
+            gravity: Gravity::on_slope(options.gravity, options.slope)?.g,
             cfg: sl.linkage.configuration(),
             eom: self.eom(sl.linkage.clone(), options)?,
             current: Phase {
@@ -708,36 +725,35 @@ impl Machine {
         Ok(maker.summary)
     }
 
-    /// Ground forces on the support foot and on the wheel (N, ground frame) from the
-    /// momentum balance of the whole machine, the wheel's own moment balance giving the
-    /// wheel's tangential force.
+    /// Ground forces on the support foot (at `foot`, m) and on the wheel (N, ground frame)
+    /// from the momentum balance of the whole machine at (θ̇, θ̈) = `(omega, alpha)`, the
+    /// wheel's own moment balance giving the wheel's tangential force; and, from the same
+    /// pass over the centres of gravity, the potential energy of gravity `g` (m/s²),
+    /// V = −Σ mᵢ g·r_gᵢ (J, the terms and their sum as [`Gravity`]'s).
     ///
     /// # Errors
     /// [`Error::ReactionsUndetermined`] when the foot and the wheel contact share one
     /// vertical line (no lever arm to split the normal forces).
-    fn ground_forces(
+    fn ground_balance(
         &self,
         eom: &GeneralisedEom<PlanarLinkage>,
         cfg: &Configuration,
-        support: Leg,
-        omega: f64,
-        alpha: f64,
+        foot: Vec2,
+        (omega, alpha): (f64, f64),
+        g: Vec2,
         options: &WalkOptions,
-    ) -> Result<(Vec2, Vec2)> {
-        let g = Gravity::on_slope(options.gravity, options.slope)?.g;
+    ) -> Result<GroundBalance> {
         let masses = eom.masses();
-        let foot = cfg
-            .point(
-                bodies::leg_link(support.index(), 8),
-                self.foot_local(support),
-            )
-            .position;
         let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
         // Σ m a_g − Σ m g = F_foot + F_wheel; Σ[(r − P) × m(a_g − g) + J φ̈] = (r_c − P) × F_wheel.
         let mut lin = Vec2::zeros();
         let mut ang = 0.0;
-        for (k, (m, b)) in masses.iter().zip(cfg.bodies()).enumerate().skip(1) {
+        let mut potential_terms = [0.0; bodies::COUNT];
+        let n = masses.len().min(cfg.bodies().len()).min(bodies::COUNT);
+        for k in 1..n {
+            let (m, b) = (&masses[k], cfg.body(k));
             let p = cfg.point(k, m.cg);
+            potential_terms[k] = m.mass * g.dot(&p.position);
             let acc = p.h * alpha + p.h_prime * omega * omega;
             let f = (acc - g) * m.mass;
             lin += f;
@@ -767,9 +783,23 @@ impl Machine {
                 body: bodies::WHEEL,
             });
         }
-        let n = (ang + d.y * f_t) / d.x;
-        let wheel_force = Vec2::new(f_t, n);
+        let n_wheel = (ang + d.y * f_t) / d.x;
+        let wheel_force = Vec2::new(f_t, n_wheel);
         let _ = perp;
-        Ok((lin - wheel_force, wheel_force))
+        Ok(GroundBalance {
+            foot_force: lin - wheel_force,
+            wheel_force,
+            potential: -potential_terms[1..n].iter().sum::<f64>(),
+        })
     }
+}
+
+/// What [`Machine::ground_balance`] returns.
+struct GroundBalance {
+    /// Ground force on the support foot, N.
+    foot_force: Vec2,
+    /// Ground force on the wheel, N.
+    wheel_force: Vec2,
+    /// Potential energy of gravity, J.
+    potential: f64,
 }
