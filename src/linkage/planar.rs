@@ -683,23 +683,40 @@ impl PlanarLinkage {
         let mut in_tree = vec![false; joints.len()];
         let mut parent_edge: Vec<Option<TreeEdge>> = vec![None; n_bodies];
         seen[0] = true;
+        // Each body's joint sides in joint order (a joint never joins a body to itself), so
+        // a body's neighbours are visited in the order of a scan over all joints.
+        let mut first = vec![0usize; n_bodies + 1];
+        for jt in &joints {
+            for s in &jt.sides {
+                first[s.body + 1] += 1;
+            }
+        }
+        for b in 0..n_bodies {
+            first[b + 1] += first[b];
+        }
+        let mut incident = vec![(0usize, 0usize); first[n_bodies]];
+        let mut fill = first.clone();
+        for (j, jt) in joints.iter().enumerate() {
+            for (side, s) in jt.sides.iter().enumerate() {
+                incident[fill[s.body]] = (j, side);
+                fill[s.body] += 1;
+            }
+        }
         let mut queue = std::collections::VecDeque::from([0usize]);
         while let Some(p) = queue.pop_front() {
-            for (j, jt) in joints.iter().enumerate() {
-                for side in 0..2 {
-                    let (me, other) = (jt.sides[side].body, jt.sides[1 - side].body);
-                    if me == p && !seen[other] && !in_tree[j] {
-                        seen[other] = true;
-                        in_tree[j] = true;
-                        let e = TreeEdge {
-                            body: other,
-                            joint: j,
-                            child_side: 1 - side,
-                        };
-                        parent_edge[other] = Some(e);
-                        tree.push(e);
-                        queue.push_back(other);
-                    }
+            for &(j, side) in &incident[first[p]..first[p + 1]] {
+                let other = joints[j].sides[1 - side].body;
+                if !seen[other] && !in_tree[j] {
+                    seen[other] = true;
+                    in_tree[j] = true;
+                    let e = TreeEdge {
+                        body: other,
+                        joint: j,
+                        child_side: 1 - side,
+                    };
+                    parent_edge[other] = Some(e);
+                    tree.push(e);
+                    queue.push_back(other);
                 }
             }
         }
@@ -711,7 +728,8 @@ impl PlanarLinkage {
         }
         // Path from the root: the body sequence and the entry side point of each body.
         let path = |mut body: usize| -> Vec<usize> {
-            let mut v = vec![body];
+            let mut v = Vec::with_capacity(n_bodies);
+            v.push(body);
             while let Some(e) = parent_edge[body] {
                 let j = &joints[e.joint];
                 body = j.sides[1 - e.child_side].body;
