@@ -635,56 +635,9 @@ impl PlanarLinkage {
         // ground: if all its pivots are revolute and coincide (a four-bar's two ground
         // pivots at one place), the moving bodies can only turn about that point as one
         // rigid structure (F = 1 leaves them no relative motion) — a zero ground link.
-        let mut scale_sum = 0.0;
-        let mut scale_n = 0usize;
-        let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); n_bodies];
-        let mut angle_fixed = vec![false; n_bodies];
-        for jt in &joints {
-            for s in &jt.sides {
-                pts[s.body].push(s.p0);
-                if !matches!(jt.kind, JointKind::Revolute) {
-                    angle_fixed[s.body] = true;
-                }
-            }
-        }
-        for (body, list) in pts.iter().enumerate() {
-            let mut longest = 0.0f64;
-            for (i, pi) in list.iter().enumerate() {
-                for pk in &list[i + 1..] {
-                    let d = (pi - pk).norm();
-                    longest = longest.max(d);
-                    if d > 0.0 {
-                        scale_sum += d;
-                        scale_n += 1;
-                    }
-                }
-            }
-            if list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
-                let what = if body == 0 { "pivots" } else { "joint points" };
-                return Err(bad(
-                    format!(
-                        "body {body} ({}): all {} {what} coincide",
-                        bld.names[body],
-                        list.len()
-                    ),
-                    0.0,
-                    "zero link length",
-                ));
-            }
-        }
-        let scale = if scale_n > 0 {
-            scale_sum / scale_n as f64
-        } else {
-            1.0
-        };
-        // Spanning tree by breadth-first search from the ground.
-        let mut tree = Vec::with_capacity(n_bodies);
-        let mut seen = vec![false; n_bodies];
-        let mut in_tree = vec![false; joints.len()];
-        let mut parent_edge: Vec<Option<TreeEdge>> = vec![None; n_bodies];
-        seen[0] = true;
-        // Each body's joint sides in joint order (a joint never joins a body to itself), so
-        // a body's neighbours are visited in the order of a scan over all joints.
+        //
+        // Each body's joint sides in joint order (a joint never joins a body to itself):
+        // body b's are `incident[first[b]..first[b + 1]]`, (joint, side) pairs.
         let mut first = vec![0usize; n_bodies + 1];
         for jt in &joints {
             for s in &jt.sides {
@@ -702,6 +655,50 @@ impl PlanarLinkage {
                 fill[s.body] += 1;
             }
         }
+        let mut scale_sum = 0.0;
+        let mut scale_n = 0usize;
+        for body in 0..n_bodies {
+            let list = &incident[first[body]..first[body + 1]];
+            let point = |&(j, side): &(usize, usize)| joints[j].sides[side].p0;
+            let angle_fixed = list
+                .iter()
+                .any(|&(j, _)| !matches!(joints[j].kind, JointKind::Revolute));
+            let mut longest = 0.0f64;
+            for (i, pi) in list.iter().map(point).enumerate() {
+                for pk in list[i + 1..].iter().map(point) {
+                    let d = (pi - pk).norm();
+                    longest = longest.max(d);
+                    if d > 0.0 {
+                        scale_sum += d;
+                        scale_n += 1;
+                    }
+                }
+            }
+            if list.len() >= 2 && longest == 0.0 && !angle_fixed {
+                let what = if body == 0 { "pivots" } else { "joint points" };
+                return Err(bad(
+                    format!(
+                        "body {body} ({}): all {} {what} coincide",
+                        bld.names[body],
+                        list.len()
+                    ),
+                    0.0,
+                    "zero link length",
+                ));
+            }
+        }
+        let scale = if scale_n > 0 {
+            scale_sum / scale_n as f64
+        } else {
+            1.0
+        };
+        // Spanning tree by breadth-first search from the ground, a body's neighbours in
+        // joint order.
+        let mut tree = Vec::with_capacity(n_bodies);
+        let mut seen = vec![false; n_bodies];
+        let mut in_tree = vec![false; joints.len()];
+        let mut parent_edge: Vec<Option<TreeEdge>> = vec![None; n_bodies];
+        seen[0] = true;
         let mut queue = std::collections::VecDeque::from([0usize]);
         while let Some(p) = queue.pop_front() {
             for &(j, side) in &incident[first[p]..first[p + 1]] {
