@@ -635,22 +635,37 @@ impl PlanarLinkage {
         // ground: if all its pivots are revolute and coincide (a four-bar's two ground
         // pivots at one place), the moving bodies can only turn about that point as one
         // rigid structure (F = 1 leaves them no relative motion) — a zero ground link.
-        let mut scale_sum = 0.0;
-        let mut scale_n = 0usize;
-        let mut pts: Vec<Vec<Vec2>> = vec![Vec::new(); n_bodies];
-        let mut angle_fixed = vec![false; n_bodies];
+        //
+        // Each body's joint sides in joint order (a joint never joins a body to itself):
+        // body b's are `incident[first[b]..first[b + 1]]`, (joint, side) pairs.
+        let mut first = vec![0usize; n_bodies + 1];
         for jt in &joints {
             for s in &jt.sides {
-                pts[s.body].push(s.p0);
-                if !matches!(jt.kind, JointKind::Revolute) {
-                    angle_fixed[s.body] = true;
-                }
+                first[s.body + 1] += 1;
             }
         }
-        for (body, list) in pts.iter().enumerate() {
+        for b in 0..n_bodies {
+            first[b + 1] += first[b];
+        }
+        let mut incident = vec![(0usize, 0usize); first[n_bodies]];
+        let mut fill = first.clone();
+        for (j, jt) in joints.iter().enumerate() {
+            for (side, s) in jt.sides.iter().enumerate() {
+                incident[fill[s.body]] = (j, side);
+                fill[s.body] += 1;
+            }
+        }
+        let mut scale_sum = 0.0;
+        let mut scale_n = 0usize;
+        for body in 0..n_bodies {
+            let list = &incident[first[body]..first[body + 1]];
+            let point = |&(j, side): &(usize, usize)| joints[j].sides[side].p0;
+            let angle_fixed = list
+                .iter()
+                .any(|&(j, _)| !matches!(joints[j].kind, JointKind::Revolute));
             let mut longest = 0.0f64;
-            for (i, pi) in list.iter().enumerate() {
-                for pk in &list[i + 1..] {
+            for (i, pi) in list.iter().map(point).enumerate() {
+                for pk in list[i + 1..].iter().map(point) {
                     let d = (pi - pk).norm();
                     longest = longest.max(d);
                     if d > 0.0 {
@@ -659,7 +674,7 @@ impl PlanarLinkage {
                     }
                 }
             }
-            if list.len() >= 2 && longest == 0.0 && !angle_fixed[body] {
+            if list.len() >= 2 && longest == 0.0 && !angle_fixed {
                 let what = if body == 0 { "pivots" } else { "joint points" };
                 return Err(bad(
                     format!(
@@ -677,7 +692,8 @@ impl PlanarLinkage {
         } else {
             1.0
         };
-        // Spanning tree by breadth-first search from the ground.
+        // Spanning tree by breadth-first search from the ground, a body's neighbours in
+        // joint order.
         let mut tree = Vec::with_capacity(n_bodies);
         let mut seen = vec![false; n_bodies];
         let mut in_tree = vec![false; joints.len()];
@@ -685,21 +701,19 @@ impl PlanarLinkage {
         seen[0] = true;
         let mut queue = std::collections::VecDeque::from([0usize]);
         while let Some(p) = queue.pop_front() {
-            for (j, jt) in joints.iter().enumerate() {
-                for side in 0..2 {
-                    let (me, other) = (jt.sides[side].body, jt.sides[1 - side].body);
-                    if me == p && !seen[other] && !in_tree[j] {
-                        seen[other] = true;
-                        in_tree[j] = true;
-                        let e = TreeEdge {
-                            body: other,
-                            joint: j,
-                            child_side: 1 - side,
-                        };
-                        parent_edge[other] = Some(e);
-                        tree.push(e);
-                        queue.push_back(other);
-                    }
+            for &(j, side) in &incident[first[p]..first[p + 1]] {
+                let other = joints[j].sides[1 - side].body;
+                if !seen[other] && !in_tree[j] {
+                    seen[other] = true;
+                    in_tree[j] = true;
+                    let e = TreeEdge {
+                        body: other,
+                        joint: j,
+                        child_side: 1 - side,
+                    };
+                    parent_edge[other] = Some(e);
+                    tree.push(e);
+                    queue.push_back(other);
                 }
             }
         }
@@ -711,7 +725,8 @@ impl PlanarLinkage {
         }
         // Path from the root: the body sequence and the entry side point of each body.
         let path = |mut body: usize| -> Vec<usize> {
-            let mut v = vec![body];
+            let mut v = Vec::with_capacity(n_bodies);
+            v.push(body);
             while let Some(e) = parent_edge[body] {
                 let j = &joints[e.joint];
                 body = j.sides[1 - e.child_side].body;
