@@ -1,7 +1,8 @@
 //! Once created and used, the integrators allocate nothing per run or per step.
 
 use linkdyn::integrate::{
-    Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, Rk4, Rk4Options, State,
+    Adams, AdamsOptions, Direction, Dopri5, Dopri5Options, EventAction, OdeSystem, Report, Rk4,
+    Rk4Options, State,
 };
 
 #[path = "support/counting_alloc.rs"]
@@ -33,12 +34,14 @@ impl OdeSystem for Ball {
 #[test]
 fn integrators_allocate_nothing_after_their_first_run() {
     let mut dopri = Dopri5::new(Dopri5Options::default()).unwrap();
+    let mut adams = Adams::new(AdamsOptions::default()).unwrap();
     let mut rk4 = Rk4::new(Rk4Options {
         step: 1e-3,
         ..Default::default()
     })
     .unwrap();
     let mut events = [0usize; 2];
+    let mut adams_events = [0usize; 2];
     for (pass, count) in events.iter_mut().enumerate() {
         let before = allocations();
         let mut observer = |r: Report<'_>| {
@@ -51,6 +54,14 @@ fn integrators_allocate_nothing_after_their_first_run() {
             .unwrap();
         rk4.integrate(&mut Ball, 0.0, [1.0, 0.0], 3.0, &mut observer)
             .unwrap();
+        let mut adams_observer = |r: Report<'_>| {
+            if let Report::Event(_) = r {
+                adams_events[pass] += 1;
+            }
+        };
+        adams
+            .integrate(&mut Ball, 0.0, [1.0, 0.0], 3.0, &mut adams_observer)
+            .unwrap();
         let during = allocations() - before;
         if pass == 0 {
             assert!(during > 0, "the counter sees the event buffers being sized");
@@ -60,4 +71,6 @@ fn integrators_allocate_nothing_after_their_first_run() {
     }
     assert_eq!(events[0], events[1]);
     assert!(events[1] >= 8, "{events:?}");
+    assert_eq!(adams_events[0], adams_events[1]);
+    assert!(adams_events[1] >= 4, "{adams_events:?}");
 }
