@@ -1167,3 +1167,60 @@ fn a_second_run_repeats_the_first() {
         .unwrap();
     assert_eq!(first, again);
 }
+
+/// The walking machine with `WalkIntegrator::Adams` (a restart at every touch-down) against
+/// DOPRI5: the same support changes at the same times, the same crank motion, and an
+/// energy balance that closes as tightly.
+#[cfg(feature = "quadruped")]
+#[test]
+fn walk_with_adams_agrees_with_dopri5() {
+    use linkdyn::quadruped::{
+        CrankArrangement, LegDimensions, Machine, MassAssumptions, WalkIntegrator, WalkOptions,
+    };
+    let m = Machine::new(
+        LegDimensions::design_n(),
+        CrankArrangement::A,
+        MassAssumptions::default(),
+    )
+    .unwrap();
+    let walk = |integrator| {
+        m.walk(&WalkOptions {
+            duration: 1.5,
+            rtol: 1e-11,
+            integrator,
+            ..Default::default()
+        })
+        .unwrap()
+    };
+    let (ours, reference) = (walk(WalkIntegrator::Adams), walk(WalkIntegrator::Dopri5));
+    assert!(
+        reference.switches.len() >= 8,
+        "{}",
+        reference.switches.len()
+    );
+    assert_eq!(ours.switches.len(), reference.switches.len());
+    let mut d_switch = 0.0_f64;
+    for (a, b) in ours.switches.iter().zip(&reference.switches) {
+        assert_eq!((a.from, a.to), (b.from, b.to));
+        d_switch = d_switch.max((a.t - b.t).abs());
+    }
+    assert_eq!(ours.samples.len(), reference.samples.len());
+    let (mut d_theta, mut d_omega) = (0.0_f64, 0.0_f64);
+    for (a, b) in ours.samples.iter().zip(&reference.samples) {
+        assert_eq!(a.t, b.t);
+        d_theta = d_theta.max((a.theta - b.theta).abs());
+        d_omega = d_omega.max((a.omega - b.omega).abs());
+    }
+    let input = reference.samples.last().unwrap().drive_work;
+    let balance = ours.energy_balance_error / input;
+    eprintln!(
+        "walk 1.5 s, rtol 1e-11, Adams vs DOPRI5: {} switches, |Δt_switch| {d_switch:e} s \
+         (bound 1e-8), |Δθ| {d_theta:e} rad (1e-8), |Δθ̇| {d_omega:e} rad/s (1e-6); Adams \
+         energy balance {balance:e} of the input (1e-8); steps {} vs {}",
+        ours.switches.len(),
+        ours.steps,
+        reference.steps
+    );
+    assert!(d_switch < 1e-8 && d_theta < 1e-8 && d_omega < 1e-6);
+    assert!(balance.abs() < 1e-8, "{balance:e}");
+}

@@ -190,6 +190,31 @@ impl History {
     }
 }
 
+/// The nodes sⱼ = (xⱼ − x₀)/h of the first `top` history times `t` (newest first, so
+/// s₀ = 0 and the others are negative) and the integrated Newton basis wⱼ = ∫₀¹ ωⱼ(s) ds,
+/// ωⱼ(s) = Π_{i<j} (s − sᵢ), for j ≤ `top` (≤ [`MAX_ORDER`]).
+///
+/// With the moments Mⱼ(q) = ∫₀¹ s^q ωⱼ(s) ds: M₀(q) = 1/(q + 1) and, since
+/// ω_{j+1}(s) = (s − sⱼ) ωⱼ(s), M_{j+1}(q) = Mⱼ(q + 1) − sⱼ Mⱼ(q); wⱼ = Mⱼ(0). With the
+/// past nodes at or behind 0 every term is ≥ 0, so the recurrence only adds.
+fn integrated_basis(t: &[f64; SLOTS], h: f64, top: usize) -> ([f64; MAX_ORDER], [f64; SLOTS]) {
+    let mut nodes = [0.0; MAX_ORDER];
+    let mut w = [0.0; SLOTS];
+    let mut moments = RECIPROCALS;
+    w[0] = 1.0;
+    for j in 0..top {
+        let sj = (t[j] - t[0]) / h;
+        if j < MAX_ORDER {
+            nodes[j] = sj;
+        }
+        for q in 0..top - j {
+            moments[q] = moments[q + 1] - sj * moments[q];
+        }
+        w[j + 1] = moments[0];
+    }
+    (nodes, w)
+}
+
 /// 1/(m + 1) for m = 0, 1, …: the integrals ∫₀¹ sᵐ ds.
 const RECIPROCALS: [f64; SLOTS] = {
     let mut r = [0.0; SLOTS];
@@ -452,29 +477,13 @@ impl Adams {
     ) -> Result<Option<Attempt>> {
         let hist = &self.history;
         let k = order;
-        let t_n = hist.t[0];
         // The order-raising estimate needs one past point more than the step uses.
         let top = if hist.len > k && k < self.options.max_order {
             k + 1
         } else {
             k
         };
-        // Nodes and integrated basis: with the moments Mⱼ(q) = ∫₀¹ s^q ωⱼ(s) ds,
-        // M₀(q) = 1/(q + 1) and M_{j+1}(q) = Mⱼ(q + 1) − sⱼ Mⱼ(q); wⱼ = Mⱼ(0).
-        let mut nodes = [0.0; MAX_ORDER];
-        let mut w = [0.0; SLOTS];
-        let mut moments = RECIPROCALS;
-        w[0] = 1.0;
-        for j in 0..top {
-            let sj = (hist.t[j] - t_n) / h;
-            if j < MAX_ORDER {
-                nodes[j] = sj;
-            }
-            for q in 0..top - j {
-                moments[q] = moments[q + 1] - sj * moments[q];
-            }
-            w[j + 1] = moments[0];
-        }
+        let (nodes, w) = integrated_basis(&hist.t, h, top);
         // Predictor.
         let mut g = [[0.0; 2]; SLOTS];
         let mut sum = [0.0; 2];
@@ -642,5 +651,169 @@ impl Attempt {
             }
         }
         (best.0, best.1.exp())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Adams–Bashforth coefficients γⱼ of the backward-difference form, from their
+    /// generating function: Σᵢ γᵢ / (j − i + 1) = 1 for every j (Hairer, Nørsett & Wanner
+    /// I, §III.1).
+    fn adams_bashforth_gammas() -> [f64; MAX_ORDER + 1] {
+        let mut g = [0.0; MAX_ORDER + 1];
+        for j in 0..=MAX_ORDER {
+            g[j] = 1.0 - (0..j).map(|i| g[i] / (j - i + 1) as f64).sum::<f64>();
+        }
+        g
+    }
+
+    /// At equal spacing f[x₀, …, xⱼ] = ∇ʲfₙ / (j! hʲ), so wⱼ / j! must be the classical γⱼ,
+    /// at any step size.
+    #[test]
+    fn integrated_basis_at_unit_spacing_gives_the_adams_bashforth_coefficients() {
+        let gammas = adams_bashforth_gammas();
+        let table = [1.0, 0.5, 5.0 / 12.0, 3.0 / 8.0, 251.0 / 720.0, 95.0 / 288.0];
+        for (g, t) in gammas.iter().zip(table) {
+            assert!((g - t).abs() < 1e-15, "{g} vs {t}");
+        }
+        for h in [1.0, 0.5, 3e-4] {
+            let mut t = [0.0; SLOTS];
+            for (j, tj) in t.iter_mut().enumerate() {
+                *tj = 7.0 - j as f64 * h;
+            }
+            let (nodes, w) = integrated_basis(&t, h, MAX_ORDER);
+            let mut factorial = 1.0;
+            for j in 0..=MAX_ORDER {
+                if j > 0 {
+                    factorial *= j as f64;
+                }
+                let rel = (w[j] / factorial / gammas[j] - 1.0).abs();
+                assert!(
+                    rel < 1e-12,
+                    "h {h}, j {j}: {} vs {}",
+                    w[j] / factorial,
+                    gammas[j]
+                );
+            }
+            for (j, s) in nodes.iter().enumerate() {
+                assert!((s + j as f64).abs() < 1e-9, "{nodes:?}");
+            }
+        }
+    }
+
+    /// Divided differences f[x₀, …, xⱼ] from scratch (the classical table).
+    fn divided_differences(x: &[f64], f: &[f64]) -> Vec<f64> {
+        let mut table = f.to_vec();
+        let mut out = vec![table[0]];
+        for level in 1..x.len() {
+            for i in 0..x.len() - level {
+                table[i] = (table[i] - table[i + 1]) / (x[i] - x[i + level]);
+            }
+            out.push(table[0]);
+        }
+        out
+    }
+
+    /// After every push the stored differences are those of the newest points, on unequal
+    /// steps; for a cubic the fourth and higher vanish and the third is its leading
+    /// coefficient.
+    #[test]
+    fn history_push_keeps_the_divided_differences_of_the_newest_points() {
+        let f = |t: f64| [(0.7 * t).sin() + t, 2.0 * t * t * t - t + 0.5];
+        let mut hist = History::new();
+        hist.restart(0.0, f(0.0));
+        let mut times = vec![0.0];
+        let mut t = 0.0;
+        for n in 0..30usize {
+            t += 0.05 + 0.04 * ((n * 7) % 5) as f64; // uneven steps
+            let mut inv_d = [0.0; SLOTS];
+            for (inv, x) in inv_d.iter_mut().zip(&hist.t[..hist.len]) {
+                *inv = 1.0 / (t - x);
+            }
+            let upto = hist.len.min(MAX_ORDER);
+            hist.push(t, f(t), &inv_d, upto);
+            times.insert(0, t);
+            times.truncate(hist.len);
+            assert_eq!(&hist.t[..hist.len], &times[..], "n {n}");
+            for c in 0..2 {
+                let values: Vec<f64> = times.iter().map(|&x| f(x)[c]).collect();
+                let dd = divided_differences(&times, &values);
+                for (j, d) in dd.iter().enumerate() {
+                    let e = hist.e[j][c];
+                    assert!(
+                        (e - d).abs() <= 1e-9 * d.abs().max(1.0),
+                        "n {n} c {c} j {j}: {e} vs {d}"
+                    );
+                }
+                if c == 1 && hist.len > 4 {
+                    assert!((hist.e[3][1] - 2.0).abs() < 1e-10, "{}", hist.e[3][1]);
+                    assert!(hist.e[4][1].abs() < 1e-9, "{}", hist.e[4][1]);
+                }
+            }
+        }
+        assert_eq!(hist.len, MAX_ORDER + 1);
+    }
+
+    struct Oscillator;
+    impl OdeSystem for Oscillator {
+        fn derivative(&mut self, _t: f64, y: State) -> Result<State> {
+            Ok([y[1], -y[0]])
+        }
+    }
+
+    /// One step of every order from an exact history of cos t: the dense output at s = 1 is
+    /// the corrected state, its slope at s = 0 the newest derivative, and the step is as
+    /// accurate as its order promises.
+    #[test]
+    fn attempt_dense_output_meets_the_step_ends() {
+        let h = 0.05;
+        let exact = |t: f64| [t.cos(), -t.sin()];
+        for k in 1..=MAX_ORDER {
+            let mut a = Adams::new(AdamsOptions::default()).unwrap();
+            let t0 = -(k as f64) * h;
+            a.history
+                .restart(t0, Oscillator.derivative(t0, exact(t0)).unwrap());
+            for j in (0..k).rev() {
+                let t = -(j as f64) * h;
+                let mut inv_d = [0.0; SLOTS];
+                for (inv, x) in inv_d.iter_mut().zip(&a.history.t[..a.history.len]) {
+                    *inv = 1.0 / (t - x);
+                }
+                let upto = a.history.len.min(MAX_ORDER);
+                a.history
+                    .push(t, Oscillator.derivative(t, exact(t)).unwrap(), &inv_d, upto);
+            }
+            let mut stats = Stats::default();
+            let step = a
+                .attempt(&mut Oscillator, exact(0.0), h, h, k, &mut stats)
+                .unwrap()
+                .unwrap();
+            assert_eq!(stats.derivative_evaluations, 1);
+            let y0 = exact(0.0);
+            let end = step.dense.increment(1.0, h);
+            for i in 0..2 {
+                let dy = step.y1[i] - y0[i];
+                assert!(
+                    (end[i] - dy).abs() < 1e-16,
+                    "k {k}: {end:?} vs {:?}",
+                    step.y1
+                );
+            }
+            let eps = 1e-7;
+            let slope = step.dense.increment(eps, h);
+            let f0 = [y0[1], -y0[0]];
+            for i in 0..2 {
+                assert!(
+                    (slope[i] / (eps * h) - f0[i]).abs() < 1e-6,
+                    "k {k}: {slope:?}"
+                );
+            }
+            // local error of the order-(k + 1) corrector: ≈ hᵏ⁺² (plus round-off)
+            let ex = exact(h);
+            let err = (step.y1[0] - ex[0]).abs().max((step.y1[1] - ex[1]).abs());
+            assert!(err < h.powi(k as i32 + 2).max(1e-15), "k {k}: {err:e}");
+        }
     }
 }
