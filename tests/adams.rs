@@ -1224,3 +1224,40 @@ fn walk_with_adams_agrees_with_dopri5() {
     assert!(d_switch < 1e-8 && d_theta < 1e-8 && d_omega < 1e-6);
     assert!(balance.abs() < 1e-8, "{balance:e}");
 }
+
+/// y₀′ = −1000 y₀ (stiff), y₁′ = −y₁: an explicit method runs at its stability limit for
+/// y₀. The run stays stable (y₀ decays to nothing, no blow-up) and y₁ keeps its accuracy;
+/// the share of rejected steps at that limit is printed, not held to a target.
+#[test]
+fn stiff_decay_stays_stable_at_the_stability_limit() {
+    let mut sys = Linear([-1000.0, -1.0]);
+    let out = adams(1e-6)
+        .integrate(&mut sys, 0.0, [1.0, 1.0], 10.0, |_| {})
+        .unwrap();
+    let reference = Dopri5::new(Dopri5Options {
+        rtol: 1e-6,
+        atol: [1e-9; 2],
+        ..Default::default()
+    })
+    .unwrap()
+    .integrate(&mut sys, 0.0, [1.0, 1.0], 10.0, |_| {})
+    .unwrap();
+    let rel = (out.y[1] / (-10.0_f64).exp() - 1.0).abs();
+    let s = out.stats;
+    eprintln!(
+        "stiff decay, rtol 1e-6: y₀(10 s) = {:e}, y₁ relative error {rel:e} (bound 1e-5); \
+         Adams {} accepted, {} rejected, {} evaluations; DOPRI5 {} accepted, {} rejected, {} \
+         evaluations",
+        out.y[0],
+        s.accepted,
+        s.rejected,
+        s.derivative_evaluations,
+        reference.stats.accepted,
+        reference.stats.rejected,
+        reference.stats.derivative_evaluations
+    );
+    assert!(out.y[0].abs() < 1e-8, "{:?}", out.y);
+    assert!(rel < 1e-5, "{rel:e}");
+    // stability-limited: h ≈ (stability interval) / 1000, so thousands of steps over 10 s
+    assert!(s.accepted > 1000, "{s:?}");
+}

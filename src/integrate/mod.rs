@@ -1,10 +1,12 @@
 //! Time integration of a single-DOF state (θ, θ̇) with located events.
 //!
-//! Two integrators share one event machinery:
+//! Three integrators share one event machinery:
 //!
 //! - [`Rk4`]: the classical fixed-step Runge–Kutta method of order 4, with a cubic Hermite
 //!   interpolant between step ends for dense output and event location;
-//! - [`Dopri5`]: the adaptive Dormand–Prince 5(4) pair with Hairer's 4th-order dense output.
+//! - [`Dopri5`]: the adaptive Dormand–Prince 5(4) pair with Hairer's 4th-order dense output;
+//! - [`Adams`]: the variable-step, variable-order (1–12) Adams–Bashforth–Moulton method in
+//!   PECE mode (two evaluations per step), its corrector polynomial as dense output.
 //!
 //! A model implements [`OdeSystem`] (one required method, `derivative`) and optionally event
 //! functions gᵢ(t, y). After every accepted step each gᵢ is evaluated at the step end; a
@@ -107,7 +109,8 @@ pub enum EventAction {
     /// Truncate the step at the event time and restart from this mapped state (an impact
     /// map, for example). The derivative is re-evaluated there; DOPRI5's FSAL stage is
     /// discarded and its step size restarts from the starting-step estimate (capped by the
-    /// step it had chosen).
+    /// step it had chosen). [`Adams`] restarts at order 1 after every event that does not
+    /// stop the run, this one included.
     ///
     /// The event that fired takes its starting sign for the next step at
     /// t_event + max(tolerance, 10⁻⁶ h), h the length of that step, so a state left a
@@ -252,8 +255,10 @@ impl StepView {
 
     /// Dense output: the state at time `t` (s), which is clamped to `[t0, t1]`.
     ///
-    /// Fourth-order accurate for both integrators (DOPRI5's continuous extension; the
-    /// cubic Hermite interpolant for RK4). At `t0` and `t1` it returns the end states.
+    /// Fourth-order accurate for the Runge–Kutta integrators (DOPRI5's continuous
+    /// extension; the cubic Hermite interpolant for RK4); for [`Adams`] the corrector
+    /// polynomial of the step, of the step's order. At `t0` and `t1` it returns the end
+    /// states.
     ///
     /// # Example
     /// ```
@@ -391,7 +396,7 @@ pub trait Integrator {
     /// accepted step and every event to `observer`.
     ///
     /// # Errors
-    /// See [`Dopri5::integrate`] and [`Rk4::integrate`].
+    /// See [`Dopri5::integrate`], [`Adams::integrate`] and [`Rk4::integrate`].
     fn integrate<S, F>(
         &mut self,
         sys: &mut S,
