@@ -8,7 +8,7 @@ use linkdyn::integrate::{
     OdeSystem, Outcome, Report, State, StepView, Termination,
 };
 use linkdyn::{reference, Assembly, Configuration, Error, GeneralisedEom, Gravity, Linkage};
-use linkdyn::{FourBar, MassProperties, Result, Vec2};
+use linkdyn::{FourBar, MassProperties, Result, Torque, TorqueLaw, Vec2};
 use proptest::prelude::*;
 
 fn adams(rtol: f64) -> Adams {
@@ -800,7 +800,8 @@ fn restart_after_a_model_switch_follows_the_new_model() {
 // ---------------------------------------------------------------------------------------
 // Against DOPRI5.
 
-/// The textbook crank–rocker (0.10, 0.03, 0.09, 0.07 m), uniform bars, gravity only.
+/// The textbook crank–rocker (0.10, 0.03, 0.09, 0.07 m), uniform bars, gravity, and with
+/// `driven` the bench's motor T = 0.2(1 − θ̇/30) N·m on the crank (benches/eom.rs).
 struct FourBarUnderGravity {
     eom: GeneralisedEom<FourBar>,
     cfg: Configuration,
@@ -808,6 +809,10 @@ struct FourBarUnderGravity {
 
 impl FourBarUnderGravity {
     fn new() -> Self {
+        Self::with_drive(false)
+    }
+
+    fn with_drive(driven: bool) -> Self {
         let (_, closed) =
             reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0).expect("assembles");
         let bar = |m: f64, len: f64| {
@@ -819,9 +824,18 @@ impl FourBarUnderGravity {
             bar(0.3, 0.09),
             bar(0.2, 0.07),
         ];
-        let eom = GeneralisedEom::new(closed, masses)
+        let mut eom = GeneralisedEom::new(closed, masses)
             .and_then(|e| e.with_load(Gravity::down(9.81)?))
             .expect("valid model");
+        if driven {
+            let motor = TorqueLaw::MotorLine {
+                stall_torque: 0.2,
+                no_load_speed: 30.0,
+            };
+            eom = eom
+                .with_load(Torque::new(1, 0, motor).expect("valid"))
+                .expect("valid model");
+        }
         let cfg = eom.linkage().configuration();
         FourBarUnderGravity { eom, cfg }
     }
@@ -888,6 +902,74 @@ fn agrees_with_dopri5_on_a_four_bar_under_gravity() {
         "the crank swings back and forth: [{lo}, {hi}]"
     );
     assert!(d_theta < 1e-8 && d_omega < 1e-7, "{d_theta:e} {d_omega:e}");
+}
+
+/// The point of a multistep method: on the bench's driven four-bar (1 s from 20 rad/s),
+/// Adams reaches the global error of DOPRI5 at rtol 1e-9 with far fewer evaluations.
+#[test]
+fn fewer_evaluations_than_dopri5_at_equal_error_on_the_driven_four_bar() {
+    let y0 = [0.0, 20.0];
+    let exact = Dopri5::new(Dopri5Options {
+        rtol: 1e-13,
+        atol: [1e-15; 2],
+        ..Default::default()
+    })
+    .unwrap()
+    .integrate(
+        &mut FourBarUnderGravity::with_drive(true),
+        0.0,
+        y0,
+        1.0,
+        |_| {},
+    )
+    .unwrap()
+    .y;
+    let error = |y: State| (y[0] - exact[0]).abs().max((y[1] - exact[1]).abs());
+    let dopri = Dopri5::new(Dopri5Options {
+        rtol: 1e-9,
+        atol: [1e-9; 2],
+        ..Default::default()
+    })
+    .unwrap()
+    .integrate(
+        &mut FourBarUnderGravity::with_drive(true),
+        0.0,
+        y0,
+        1.0,
+        |_| {},
+    )
+    .unwrap();
+    let mut rows = Vec::new();
+    for rtol in [1e-9, 3e-10] {
+        let out = Adams::new(AdamsOptions {
+            rtol,
+            atol: [rtol; 2],
+            ..Default::default()
+        })
+        .unwrap()
+        .integrate(
+            &mut FourBarUnderGravity::with_drive(true),
+            0.0,
+            y0,
+            1.0,
+            |_| {},
+        )
+        .unwrap();
+        rows.push((rtol, error(out.y), out.stats.derivative_evaluations));
+    }
+    eprintln!(
+        "driven four-bar, 1 s: DOPRI5 rtol 1e-9 error {:e} with {} evaluations; Adams \
+         (rtol, error, evaluations) {rows:?}",
+        error(dopri.y),
+        dopri.stats.derivative_evaluations
+    );
+    let (_, err, evaluations) = rows[1];
+    assert!(err <= error(dopri.y), "{rows:?}");
+    assert!(
+        10 * evaluations < 6 * dopri.stats.derivative_evaluations,
+        "{rows:?} vs {:?}",
+        dopri.stats
+    );
 }
 
 /// θ̈ = −a sin θ − b θ̇ + c cos(Ω t).
