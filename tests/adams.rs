@@ -628,8 +628,9 @@ fn bouncing_ball_reset_gives_analytic_bounce_times_without_refiring() {
                 assert!(ev.before[1] < 0.0 && ev.after[1] > 0.0);
                 assert!((ev.after[1] + e * ev.before[1]).abs() < 1e-15);
             }
-            // The flight is a parabola: after the restart the order-1 corrector
-            // (trapezoid) is already exact, so nothing is rejected.
+            // The flight is a parabola: from order 2 on the error estimate vanishes, and
+            // order 1's (the Euler predictor's ½h²g) scales exactly as h², so the
+            // controller's prediction holds and no step is rejected.
             assert_eq!(out.stats.rejected, 0, "{:?}", out.stats);
         }
     }
@@ -782,6 +783,10 @@ fn restart_after_a_model_switch_follows_the_new_model() {
     .unwrap()
     .integrate(&mut sys, 0.0, [1.0, 0.0], t_event + 0.1, |_| {})
     .unwrap();
+    eprintln!(
+        "model switch to ω = 100 rad/s: {:?} (at most 3 rejections)",
+        out.stats
+    );
     assert!(out.stats.rejected <= 3, "{:?}", out.stats);
     let tau = out.t - t_event;
     let exact = [-(100.0 * tau).sin() / 100.0, -(100.0 * tau).cos()];
