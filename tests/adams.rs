@@ -1348,3 +1348,80 @@ fn stiff_decay_stays_stable_at_the_stability_limit() {
     // stability-limited: h ≈ (stability interval) / 1000, so thousands of steps over 10 s
     assert!(s.accepted > 1000, "{s:?}");
 }
+
+/// θ′ = 1, θ̇′ = −θ̇, one event g = θ − level; `Continue` or a `Reset` that sets θ̇ = 2.
+struct LateLevel {
+    level: f64,
+    reset: bool,
+}
+impl OdeSystem for LateLevel {
+    fn derivative(&mut self, _t: f64, y: State) -> Result<State> {
+        Ok([1.0, -y[1]])
+    }
+    fn event_count(&self) -> usize {
+        1
+    }
+    fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
+        out[0] = y[0] - self.level;
+        Ok(())
+    }
+    fn on_event(&mut self, _i: usize, _t: f64, y: State) -> Result<EventAction> {
+        Ok(if self.reset {
+            EventAction::Reset([y[0], 2.0])
+        } else {
+            EventAction::Continue
+        })
+    }
+}
+
+/// Regression: at t = 1000 s the step floor is 1e-11 s, and an event located 2–5e-12 s
+/// before t_end left less than that to go; the restart asked for that remainder as its
+/// step and the run failed with `StepSizeUnderflow`. What is left below the floor is now
+/// the last step.
+#[test]
+fn an_event_just_short_of_the_end_is_not_a_step_size_underflow() {
+    let (t0, t_end) = (1000.0, 1001.0);
+    for gap in [3e-12, 5e-12] {
+        for reset in [false, true] {
+            let mut sys = LateLevel {
+                level: 1.0 - gap,
+                reset,
+            };
+            let (events, out) = {
+                let mut events = Vec::new();
+                let out = Adams::new(AdamsOptions::default())
+                    .unwrap()
+                    .integrate(&mut sys, t0, [0.0, 1.0], t_end, |r| {
+                        if let Report::Event(e) = r {
+                            events.push(*e);
+                        }
+                    })
+                    .unwrap_or_else(|e| panic!("gap {gap:e}, reset {reset}: {e}"));
+                (events, out)
+            };
+            assert_eq!(events.len(), 1);
+            let left = t_end - events[0].t;
+            assert!(left > 0.0 && left < 1e-11, "gap {gap:e}: {left:e} s left");
+            assert_eq!((out.t, out.termination), (t_end, Termination::EndTime));
+            assert!((out.y[0] - 1.0).abs() < 1e-9, "{:?}", out.y);
+            let omega = if reset { 2.0 } else { (-1.0_f64).exp() };
+            assert!((out.y[1] - omega).abs() < 1e-9, "{:?}", out.y);
+        }
+    }
+}
+
+/// A span shorter than the step floor is one step, as the floor is relative to the time.
+#[test]
+fn a_span_below_the_step_floor_is_one_step() {
+    let out = Adams::new(AdamsOptions::default())
+        .unwrap()
+        .integrate(&mut Oscillator::plain(1.0), 0.0, [0.0, 1.0], 1e-15, |_| {})
+        .unwrap();
+    assert_eq!(out.t, 1e-15);
+    assert_eq!(out.stats.accepted, 1);
+    assert!(
+        (out.y[0] - 1e-15).abs() < 1e-30 && out.y[1] == 1.0,
+        "{:?}",
+        out.y
+    );
+}
