@@ -1425,3 +1425,33 @@ fn a_span_below_the_step_floor_is_one_step() {
         out.y
     );
 }
+
+/// θ′ = 1e300: θ leaves the finite numbers at t ≈ 1.8e8 s. Predicted states that overflow
+/// only reject their steps; the run ends with an error on a finite state, no NaN, no hang.
+#[test]
+fn an_overflowing_state_rejects_steps_and_ends_in_an_error() {
+    struct Huge;
+    impl OdeSystem for Huge {
+        fn derivative(&mut self, _t: f64, _y: State) -> Result<State> {
+            Ok([1e300, 0.0])
+        }
+    }
+    for initial_step in [None, Some(1e9)] {
+        let options = AdamsOptions {
+            initial_step,
+            max_steps: 10_000,
+            ..Default::default()
+        };
+        let r = Adams::new(options)
+            .unwrap()
+            .integrate(&mut Huge, 0.0, [0.0, 0.0], 1e10, |_| {});
+        match r {
+            Err(ref e @ Error::StepSizeUnderflow { t, theta, .. })
+            | Err(ref e @ Error::TooManySteps { t, theta, .. }) => {
+                eprintln!("overflow, initial step {initial_step:?}: {e}");
+                assert!(theta.is_finite() && t.is_finite() && t < 1e10, "{e}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
