@@ -1374,56 +1374,63 @@ impl OdeSystem for LateLevel {
     }
 }
 
-/// Regression: at t = 1000 s the step floor is 1e-11 s, and an event located 2–5e-12 s
-/// before t_end left less than that to go; the restart asked for that remainder as its
-/// step and the run failed with `StepSizeUnderflow`. What is left below the floor is now
-/// the last step.
+/// Regression (both adaptive integrators): at t = 1000 s the step floor is 1e-11 s, and
+/// an event located 2–5e-12 s before t_end left less than that to go; the restart asked
+/// for that remainder as its step and the run failed with `StepSizeUnderflow`. What is
+/// left below the floor is now the last step.
 #[test]
 fn an_event_just_short_of_the_end_is_not_a_step_size_underflow() {
-    let (t0, t_end) = (1000.0, 1001.0);
-    for gap in [3e-12, 5e-12] {
-        for reset in [false, true] {
-            let mut sys = LateLevel {
-                level: 1.0 - gap,
-                reset,
-            };
-            let (events, out) = {
+    fn check<I: Integrator>(name: &str, mut make: impl FnMut() -> I) {
+        let (t0, t_end) = (1000.0, 1001.0);
+        for gap in [3e-12, 5e-12] {
+            for reset in [false, true] {
+                let mut sys = LateLevel {
+                    level: 1.0 - gap,
+                    reset,
+                };
                 let mut events = Vec::new();
-                let out = Adams::new(AdamsOptions::default())
-                    .unwrap()
+                let out = make()
                     .integrate(&mut sys, t0, [0.0, 1.0], t_end, |r| {
                         if let Report::Event(e) = r {
                             events.push(*e);
                         }
                     })
-                    .unwrap_or_else(|e| panic!("gap {gap:e}, reset {reset}: {e}"));
-                (events, out)
-            };
-            assert_eq!(events.len(), 1);
-            let left = t_end - events[0].t;
-            assert!(left > 0.0 && left < 1e-11, "gap {gap:e}: {left:e} s left");
-            assert_eq!((out.t, out.termination), (t_end, Termination::EndTime));
-            assert!((out.y[0] - 1.0).abs() < 1e-9, "{:?}", out.y);
-            let omega = if reset { 2.0 } else { (-1.0_f64).exp() };
-            assert!((out.y[1] - omega).abs() < 1e-9, "{:?}", out.y);
+                    .unwrap_or_else(|e| panic!("{name}, gap {gap:e}, reset {reset}: {e}"));
+                assert_eq!(events.len(), 1, "{name}");
+                let left = t_end - events[0].t;
+                assert!(
+                    left > 0.0 && left < 1e-11,
+                    "{name}, gap {gap:e}: {left:e} s left"
+                );
+                assert_eq!((out.t, out.termination), (t_end, Termination::EndTime));
+                assert!((out.y[0] - 1.0).abs() < 1e-9, "{name}: {:?}", out.y);
+                let omega = if reset { 2.0 } else { (-1.0_f64).exp() };
+                assert!((out.y[1] - omega).abs() < 1e-9, "{name}: {:?}", out.y);
+            }
         }
     }
+    check("Adams", || Adams::new(AdamsOptions::default()).unwrap());
+    check("DOPRI5", || Dopri5::new(Dopri5Options::default()).unwrap());
 }
 
-/// A span shorter than the step floor is one step, as the floor is relative to the time.
+/// A span shorter than the step floor is one step, as the floor is relative to the time
+/// (both adaptive integrators).
 #[test]
 fn a_span_below_the_step_floor_is_one_step() {
-    let out = Adams::new(AdamsOptions::default())
-        .unwrap()
-        .integrate(&mut Oscillator::plain(1.0), 0.0, [0.0, 1.0], 1e-15, |_| {})
-        .unwrap();
-    assert_eq!(out.t, 1e-15);
-    assert_eq!(out.stats.accepted, 1);
-    assert!(
-        (out.y[0] - 1e-15).abs() < 1e-30 && out.y[1] == 1.0,
-        "{:?}",
-        out.y
-    );
+    fn check<I: Integrator>(mut integrator: I) {
+        let out = integrator
+            .integrate(&mut Oscillator::plain(1.0), 0.0, [0.0, 1.0], 1e-15, |_| {})
+            .unwrap();
+        assert_eq!(out.t, 1e-15);
+        assert_eq!(out.stats.accepted, 1);
+        assert!(
+            (out.y[0] - 1e-15).abs() < 1e-30 && out.y[1] == 1.0,
+            "{:?}",
+            out.y
+        );
+    }
+    check(Adams::new(AdamsOptions::default()).unwrap());
+    check(Dopri5::new(Dopri5Options::default()).unwrap());
 }
 
 /// θ′ = 1e300: θ leaves the finite numbers at t ≈ 1.8e8 s. Predicted states that overflow

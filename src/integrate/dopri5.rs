@@ -171,7 +171,8 @@ impl Dopri5 {
     /// - [`Error::InvalidParameter`] if a time or the initial state is not finite, or
     ///   `t_end < t0`;
     /// - [`Error::StepSizeUnderflow`] when the controller asks for a step below
-    ///   `min_step_relative` · max(|t|, 1 s) (a singularity or a finite-time blow-up);
+    ///   `min_step_relative` · max(|t|, 1 s) (a singularity or a finite-time blow-up)
+    ///   while more than that is left to `t_end`;
     /// - [`Error::TooManySteps`] when `max_steps` steps did not reach `t_end`;
     /// - [`Error::NonFinite`] if a derivative, an event function or a reset state is NaN
     ///   or infinite (a non-finite *stage state* only rejects the step);
@@ -237,7 +238,12 @@ impl Dopri5 {
                 });
             }
             h = h.min(o.max_step);
-            if h < o.min_step_relative * t.abs().max(1.0) || t + h == t {
+            let floor = o.min_step_relative * t.abs().max(1.0);
+            if t_end - t <= floor {
+                // Less than the floor is left (an event located just short of t_end, or
+                // a span that short): that is the last step, not an underflow.
+                h = t_end - t;
+            } else if h < floor || t + h == t {
                 return Err(Error::StepSizeUnderflow {
                     t,
                     step: h,
