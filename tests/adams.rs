@@ -743,6 +743,134 @@ fn event_count_may_grow_after_an_event() {
     }
 }
 
+/// θ̈ = −θ + c with a clock event g = sin(2π t / period) (a crossing every half period)
+/// whose handler returns `Continue`; with `kick` the handler also raises c by 1 (the
+/// derivative jumps there).
+struct Clocked {
+    period: f64,
+    kick: bool,
+    c: f64,
+}
+
+impl OdeSystem for Clocked {
+    fn derivative(&mut self, _t: f64, y: State) -> Result<State> {
+        Ok([y[1], -y[0] + self.c])
+    }
+    fn event_count(&self) -> usize {
+        1
+    }
+    fn events(&mut self, t: f64, _y: State, out: &mut [f64]) -> Result<()> {
+        out[0] = (2.0 * PI * t / self.period).sin();
+        Ok(())
+    }
+    fn on_event(&mut self, _i: usize, _t: f64, _y: State) -> Result<EventAction> {
+        if self.kick {
+            self.c += 1.0;
+        }
+        Ok(EventAction::Continue)
+    }
+}
+
+/// Adams at rtol 1e-10 with steps of at most 4 ms, so no two crossings of a 5 ms clock
+/// fall into one step.
+fn clock_adams() -> Adams {
+    Adams::new(AdamsOptions {
+        rtol: 1e-10,
+        atol: [1e-13; 2],
+        max_step: 0.004,
+        ..Default::default()
+    })
+    .expect("valid options")
+}
+
+/// The step lengths of a run and the times of its events.
+fn steps_and_events(sys: &mut impl OdeSystem, t_end: f64) -> (Vec<(f64, f64)>, Vec<f64>, Outcome) {
+    let (mut steps, mut events) = (Vec::new(), Vec::new());
+    let out = clock_adams()
+        .integrate(sys, 0.0, [1.0, 0.0], t_end, |r| match r {
+            Report::Step(s) => steps.push((s.t0(), s.t1() - s.t0())),
+            Report::Event(e) => events.push(e.t),
+        })
+        .expect("integrates");
+    (steps, events, out)
+}
+
+/// A `Continue` event of an unchanged model keeps the history: a crossing every 5 ms costs
+/// a few evaluations each (the truncated step, the re-evaluation), not a restart from
+/// order 1, and the solution stays cos t.
+#[test]
+fn continue_events_of_an_unchanged_model_keep_the_history() {
+    let t_end = 1.9975; // half-way between two crossings
+    let plain = clock_adams()
+        .integrate(&mut Oscillator::plain(1.0), 0.0, [1.0, 0.0], t_end, |_| {})
+        .unwrap();
+    let mut sys = Clocked {
+        period: 0.01,
+        kick: false,
+        c: 0.0,
+    };
+    let (steps, events, out) = steps_and_events(&mut sys, t_end);
+    assert_eq!(events.len(), 399, "a crossing every 5 ms");
+    let per_event = (out.stats.derivative_evaluations - plain.stats.derivative_evaluations) as f64
+        / events.len() as f64;
+    eprintln!(
+        "399 Continue events in 2 s: {} evaluations against {} without events \
+         ({per_event:.1} per event)",
+        out.stats.derivative_evaluations, plain.stats.derivative_evaluations
+    );
+    // A restart costs ≈ 25 evaluations (the probe, ≈ 12 steps of the start phase).
+    assert!(per_event < 6.0, "{per_event} evaluations per event");
+    // No step after the first event is a start-phase step (those at t = 0 are).
+    let shortest = steps
+        .iter()
+        .filter(|s| s.0 > events[0])
+        .map(|s| s.1)
+        .fold(f64::INFINITY, f64::min);
+    assert!(shortest > 1e-5, "shortest step {shortest:e} s");
+    assert!((out.y[0] - t_end.cos()).abs() < 1e-8, "{:?}", out.y);
+    assert!((out.y[1] + t_end.sin()).abs() < 1e-8, "{:?}", out.y);
+}
+
+/// A `Continue` whose handler changes the model (the derivative jumps) still restarts,
+/// so each new regime is integrated from its own derivatives: θ = c + (1 − c)·cos t
+/// piecewise, checked against that solution after three kicks.
+#[test]
+fn a_continue_that_changes_the_derivative_restarts_the_history() {
+    let period = 1.0;
+    let mut sys = Clocked {
+        period,
+        kick: true,
+        c: 0.0,
+    };
+    let (steps, events, out) = steps_and_events(&mut sys, 1.6);
+    eprintln!("three kicks: {:?}", out.stats);
+    assert_eq!(events.len(), 3);
+    // Carrying the old derivatives across the jumps costs ≈ 9 rejected steps per kick
+    // (27 measured with the continuation forced); the restart none.
+    assert!(out.stats.rejected <= 3, "{:?}", out.stats);
+    for &te in &events {
+        let after = steps
+            .iter()
+            .find(|s| s.0 >= te)
+            .expect("a step after the event");
+        assert!(after.1 < 1e-4, "first step after {te}: {:e} s", after.1);
+    }
+    // Piecewise: between kicks θ̈ = −θ + c, so (θ − c, θ̇) rotates at 1 rad/s.
+    let mut y = [1.0, 0.0];
+    let mut t = 0.0;
+    for (k, &te) in events.iter().chain(std::iter::once(&out.t)).enumerate() {
+        let c = k as f64;
+        let (sn, cs) = (te - t).sin_cos();
+        y = [
+            c + (y[0] - c) * cs + y[1] * sn,
+            -(y[0] - c) * sn + y[1] * cs,
+        ];
+        t = te;
+    }
+    assert!((out.y[0] - y[0]).abs() < 1e-8, "{:?} vs {y:?}", out.y);
+    assert!((out.y[1] - y[1]).abs() < 1e-8, "{:?} vs {y:?}", out.y);
+}
+
 /// θ̈ = −ω²θ with ω = 1 rad/s until θ falls through 0, then a reset onto a 100× faster
 /// oscillator with the same state.
 struct Stiffening {

@@ -51,6 +51,17 @@ impl NewtonDense {
         }
         [h * sum[0], h * sum[1]]
     }
+
+    /// The corrector's derivative polynomial Σⱼ `g[j]` ωⱼ(s) at s (nested evaluation).
+    fn rate(&self, s: f64) -> State {
+        let n = self.terms;
+        let mut p = self.g[n - 1];
+        for j in (0..n - 1).rev() {
+            let d = s - self.nodes[j];
+            p = [self.g[j][0] + d * p[0], self.g[j][1] + d * p[1]];
+        }
+        p
+    }
 }
 
 /// Safety factor of the step-size controller. The error of a high-order step grows
@@ -63,6 +74,9 @@ const GROW_MAX: f64 = 2.0;
 const SHRINK_MAX_ACCEPTED: f64 = 0.5;
 /// Smallest ratio h_new / h after a rejected step.
 const SHRINK_MAX_REJECTED: f64 = 0.2;
+/// A `Continue` event at less than this fraction of a step from the step start restarts
+/// the history rather than adding a node that close to the last one.
+const CONTINUE_MIN_FRACTION: f64 = 1e-3;
 /// Target error norm of the first (order-1) step: a fraction of the tolerance, so the
 /// start phase does not begin with a rejection.
 const FIRST_STEP_ERROR: f64 = 0.01;
@@ -133,12 +147,17 @@ impl Default for AdamsOptions {
 /// longest step h · 0.8 · err^(−1/(order+1)), the ratio kept within [0.5, 2] (a rejected
 /// step shrinks by at most 5 and may drop one order).
 ///
-/// **Start and restart** (at t0 and after every event that does not stop the run, since
-/// the handler may have switched the model): order 1, a first step from one probe
-/// evaluation, then a start phase that raises the order by one and at most doubles the
-/// step per step until a lower order would do as well. Frequent events therefore cost
-/// more than with a one-step method: on the walking machine (a touch-down every 56 ms)
-/// a good share of the steps are spent climbing back.
+/// **Start and restart** (at t0, after a [`EventAction::Reset`], and after a
+/// [`EventAction::Continue`] whose handler changed the derivative): order 1, a first step
+/// from one probe evaluation, then a start phase that raises the order by one and at
+/// most doubles the step per step until a lower order would do as well. After a
+/// `Continue` where the derivative f(t_event, y) agrees with the step's derivative
+/// polynomial (to within the tolerance over one step, ‖h·Δf‖ ≤ 1 in the error norm),
+/// and the event is at least 10⁻³ of a step from its start, the event point simply
+/// joins the history and the run goes on at its order: 1.5 evaluations per event for a
+/// clock event every 5 ms, against ≈ 22 for a restart (`tests/adams.rs`). Frequent
+/// resets therefore cost more than with a one-step method: on the walking machine (a
+/// touch-down every 56 ms) a good share of the steps are spent climbing back.
 ///
 /// **Dense output**: the corrector polynomial itself (degree k + 1), as accurate as the
 /// step; events are located on it as for the other integrators.
@@ -440,18 +459,32 @@ impl Adams {
                             stats,
                         });
                     }
-                    // The handler may have switched the model: the stored derivatives
-                    // belong to the old one, so start afresh at order 1.
+                    let t_step = t;
                     (t, y) = (record.t, record.after);
                     let f = derivative(sys, t, y, &mut stats)?;
-                    self.history.restart(t, f);
-                    let fresh = match o.initial_step {
-                        Some(h0) => h0,
-                        None => self.initial_step(sys, t, y, f, t_end, &mut stats)?,
-                    };
-                    h = fresh.min(h);
-                    order = 1;
-                    starting = true;
+                    if record.action == EventAction::Continue
+                        && self.continues(t_step, h, &step.dense, t, y, f)
+                    {
+                        // The same model on: the truncated step is a shorter step, and the
+                        // event time a new history point.
+                        let upto = self.history.len.min(order + 1).min(MAX_ORDER);
+                        let mut inv_d = [0.0; SLOTS];
+                        for (inv, &x) in inv_d[..upto].iter_mut().zip(&self.history.t) {
+                            *inv = 1.0 / (t - x);
+                        }
+                        self.history.push(t, f, &inv_d, upto);
+                    } else {
+                        // A reset state, or a handler that switched the model: the stored
+                        // derivatives belong to the old regime, so start afresh at order 1.
+                        self.history.restart(t, f);
+                        let fresh = match o.initial_step {
+                            Some(h0) => h0,
+                            None => self.initial_step(sys, t, y, f, t_end, &mut stats)?,
+                        };
+                        h = fresh.min(h);
+                        order = 1;
+                        starting = true;
+                    }
                     self.events
                         .start(sys, t, y, Some(record.index), &mut stats)?;
                 }
@@ -566,6 +599,36 @@ impl Adams {
             inv_d,
             n_inv,
         }))
+    }
+
+    /// Whether the integration may go on with its history after a `Continue` event at
+    /// (t_event, y) with the derivative f there, in the step of size h from t_step with
+    /// dense output `dense`: the event is not too close to the step start (the new
+    /// node would amplify round-off), and f is what the step's derivative polynomial
+    /// predicts there, to within the tolerance over one step (‖h·Δf‖ ≤ 1 in the error
+    /// norm). A handler that switched the model makes the derivative jump and fails it.
+    fn continues(
+        &self,
+        t_step: f64,
+        h: f64,
+        dense: &NewtonDense,
+        t_event: f64,
+        y: State,
+        f: State,
+    ) -> bool {
+        let s = (t_event - t_step) / h;
+        if !(s >= CONTINUE_MIN_FRACTION) {
+            return false;
+        }
+        let o = &self.options;
+        let p = dense.rate(s);
+        let norm2: f64 = (0..2)
+            .map(|i| {
+                let sk = o.atol[i] + o.rtol * y[i].abs();
+                (h * (f[i] - p[i]) / sk).powi(2)
+            })
+            .sum();
+        0.5 * norm2 <= 1.0
     }
 
     /// A first step for order 1: one explicit Euler probe estimates ‖y″‖ in the error

@@ -102,15 +102,17 @@ impl Direction {
 pub enum EventAction {
     /// Record the event and carry on from the event point with the same state. The step is
     /// truncated at the event time and the derivative re-evaluated there (so a model that
-    /// switched its internal state in `on_event` is seen at once).
+    /// switched its internal state in `on_event` is seen at once). [`Adams`] keeps its
+    /// history when that derivative is the one its polynomial predicts, and restarts at
+    /// order 1 when it jumped.
     Continue,
     /// End the integration at the event time with the interpolated state.
     Stop,
     /// Truncate the step at the event time and restart from this mapped state (an impact
     /// map, for example). The derivative is re-evaluated there; DOPRI5's FSAL stage is
     /// discarded and its step size restarts from the starting-step estimate (capped by the
-    /// step it had chosen). [`Adams`] restarts at order 1 after every event that does not
-    /// stop the run, this one included.
+    /// step it had chosen). [`Adams`] restarts at order 1 (its history belongs to the
+    /// state before the map).
     ///
     /// The event that fired takes its starting sign for the next step at
     /// t_event + max(tolerance, 10⁻⁶ h), h the length of that step, so a state left a
