@@ -60,3 +60,58 @@ fn whole_machine_matches_closed_form_and_has_mobility_one() {
         assert!(sl.linkage.residual(&cfg) < 1e-12);
     }
 }
+
+/// A leg design (design N with its links varied by up to 25 %) whose left-front foot at
+/// θ = 0 is closer to the wheel axle than the wheel radius: that foot cannot stand with
+/// the wheel on the ground, so it is no support candidate, and another foot carries the
+/// machine. (`support_leg` used to fail outright on the first foot that could not stand.)
+#[test]
+fn a_foot_that_cannot_stand_is_no_support_candidate() {
+    let d = LegDimensions {
+        r2: 0.00992997,
+        r3: 0.03466356,
+        r4: 0.0271833625,
+        r5: 0.04671086,
+        r6: 0.029429525,
+        r7: 0.030082975,
+        r8: 0.0251221875,
+        r9: 0.0291686,
+        r10: 0.0491536125,
+        ..LegDimensions::design_n()
+    };
+    let m = Machine::new(d, CrankArrangement::A, MassAssumptions::default()).unwrap();
+    let refused: Vec<Leg> = Leg::ALL
+        .into_iter()
+        .filter(|&l| {
+            matches!(
+                m.frame_pose(l, 0.0, 0.0),
+                Err(linkdyn::Error::ClosureFailed { .. })
+            )
+        })
+        .collect();
+    assert!(!refused.is_empty(), "some foot cannot stand at θ = 0");
+    let support = m.support_leg(0.0).unwrap();
+    assert!(!refused.contains(&support), "{support:?} in {refused:?}");
+    let pose = m.frame_pose(support, 0.0, 0.0).unwrap();
+    let heights = m.foot_heights(support, 0.0).unwrap();
+    assert!(pose.pitch.is_finite() && heights.iter().all(|h| h.is_finite()));
+    let walk = m
+        .walk(&WalkOptions {
+            duration: 0.5,
+            ..Default::default()
+        })
+        .unwrap();
+    // This design stalls on a double landing at t ≈ 0.20 s (both feet down, neither
+    // lifts under the default torque): the walk ends there, its books closed.
+    let last = walk.samples.last().unwrap().t;
+    let end = walk.stalled.unwrap_or(0.5);
+    assert!(
+        last <= end && end - last < 1e-3,
+        "last sample {last} s, end {end} s"
+    );
+    assert!(
+        walk.energy_balance_error < 1e-9,
+        "{:e}",
+        walk.energy_balance_error
+    );
+}

@@ -323,25 +323,45 @@ impl Machine {
     }
 
     /// The support foot at crank angle θ (rad): the one that lets every other foot stand on or above the
-    /// ground (the largest lowest clearance of the others).
+    /// ground (the largest lowest clearance of the others). A foot that cannot stand with
+    /// the wheel on the ground (closer to the wheel axle than the wheel radius) is no
+    /// candidate.
     ///
     /// # Errors
-    /// As [`Self::frame_pose`].
+    /// As [`Self::frame_pose`]; [`Error::ClosureFailed`] only when no foot can stand.
     pub fn support_leg(&self, theta: f64) -> Result<Leg> {
-        let mut best = (Leg::LeftFront, f64::NEG_INFINITY);
+        let mut best: Option<(Leg, f64)> = None;
+        let mut refused = None;
         let feet = self.feet_in_frame(theta)?;
         for s in Leg::ALL {
-            let h = self.foot_heights_of(&feet, s, theta)?;
+            let h = match self.foot_heights_of(&feet, s, theta) {
+                Ok(h) => h,
+                Err(e @ Error::ClosureFailed { .. }) => {
+                    refused = Some(e);
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
             let min_other = Leg::ALL
                 .iter()
                 .filter(|&&l| l != s)
                 .map(|l| h[l.index()])
                 .fold(f64::INFINITY, f64::min);
-            if min_other > best.1 {
-                best = (s, min_other);
+            if best.is_none_or(|(_, b)| min_other > b) {
+                best = Some((s, min_other));
             }
         }
-        Ok(best.0)
+        match (best, refused) {
+            (Some((leg, _)), _) => Ok(leg),
+            (None, Some(e)) => Err(e),
+            // Not reached: every candidate either stands or is refused with its error.
+            (None, None) => Err(Error::ClosureFailed {
+                theta,
+                loop_index: 0,
+                residual: 0.0,
+                iterations: 0,
+            }),
+        }
     }
 
     /// Mass properties of the 28 bodies under the mass assumptions (kg, centre of gravity
