@@ -373,9 +373,11 @@ impl JansenDimensions {
     /// `pin_angle` (rad, from the frame's x axis, counter-clockwise).
     ///
     /// c lies on the left of b → D (above AD at θ = 0), e on the right (below), and g on the
-    /// side of the line f–e away from D: the parallelogram branch g = f + e − D of the
-    /// rhombus D-f-g-e (the other root folds it onto D). A mirrored leg is the as-given leg
-    /// solved at π − `pin_angle` and reflected x → −x.
+    /// left of f → e: for design N's rhombus D-f-g-e the side away from D, the
+    /// parallelogram branch g = f + e − D (the other root folds it onto D). Each of the
+    /// three dyads keeps its assembly mode at every angle, so the pose is continuous in
+    /// the angle wherever the leg assembles. A mirrored leg is the as-given leg solved at
+    /// π − `pin_angle` and reflected x → −x.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite `pin_angle`; [`Error::ClosureFailed`]
@@ -427,13 +429,12 @@ impl JansenPoser {
         let c = dyad(b, this.r3, d, this.r4, Assembly::Open, pin_angle)?;
         let e = dyad(b, this.r5, d, this.r6, Assembly::Crossed, pin_angle)?;
         let f = d + rotate_sc(self.alpha, (c - d) / this.r4) * this.r7;
-        let g1 = dyad(f, this.r8, e, this.r9, Assembly::Open, pin_angle)?;
-        let g2 = dyad(f, this.r8, e, this.r9, Assembly::Crossed, pin_angle)?;
-        let g = if (g1 - d).norm() >= (g2 - d).norm() {
-            g1
-        } else {
-            g2
-        };
+        // One assembly mode at every angle, as for c and e: g on the left of f → e (for
+        // design N's rhombus D-f-g-e the parallelogram root, the other being D itself).
+        // Choosing per angle the root farther from D, as this did before, jumped between
+        // the two roots wherever they are equally far from D (2 400 of `leg_sweep`'s
+        // 10 000 designs, by up to 5 cm in one mrad).
+        let g = dyad(f, this.r8, e, this.r9, Assembly::Open, pin_angle)?;
         let foot = e + rotate_sc(self.beta, (g - e) / (g - e).norm()) * this.r10;
         let mir = |v: Vec2| Vec2::new(m * v.x, v.y);
         Ok(JansenPose {

@@ -222,3 +222,52 @@ fn type_c_stalls_in_double_support() {
         assert_eq!(w.stalled, None);
     }
 }
+
+/// A design-N variation (links within 20 %, arrangement C, 16° uphill) whose right legs'
+/// g joint once took the other root in the closed-form pose than in the integrated
+/// linkage: at the touch-down at t = 0.322 s the new support linkage, assembled from the
+/// closed form, put the machine in another pose (pitch 0.018 → −0.31 rad, three feet
+/// 5 cm under the ground) and the energy books were 5.5e-2 J out. With one assembly mode
+/// per dyad the pose carries over and the books close.
+#[test]
+fn a_touch_down_keeps_the_pose_when_the_leg_is_no_rhombus() {
+    let d = LegDimensions {
+        r2: 0.010772841600000001,
+        r3: 0.04221969600000001,
+        r4: 0.02638676,
+        r5: 0.040002079999999995,
+        r6: 0.025780110000000002,
+        r7: 0.0236666,
+        r8: 0.029743850000000002,
+        r9: 0.0279838,
+        r10: 0.04714839,
+        ..LegDimensions::design_n()
+    };
+    let m = Machine::new(d, CrankArrangement::C, MassAssumptions::default()).unwrap();
+    let w = m
+        .walk(&WalkOptions {
+            torque: 0.01211972,
+            slope: -0.2720514,
+            duration: 0.4,
+            theta0: 1.38146184,
+            ..Default::default()
+        })
+        .unwrap();
+    assert!(w.switches.len() >= 3, "{} switches", w.switches.len());
+    assert!(
+        w.energy_balance_error < 1e-8,
+        "{:e} J",
+        w.energy_balance_error
+    );
+    // No jump of the carriage: the crank axis moves less than 1 mm per 1 ms sample.
+    for pair in w.samples.windows(2) {
+        let jump = (pair[1].crank_axis - pair[0].crank_axis).norm();
+        assert!(jump < 1e-3, "t = {}: crank axis moved {jump} m", pair[1].t);
+        assert!(
+            pair[1].feet.iter().all(|f| f.y > -1e-6),
+            "t = {}: {:?}",
+            pair[1].t,
+            pair[1].feet
+        );
+    }
+}

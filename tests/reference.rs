@@ -126,3 +126,38 @@ fn reference_four_bar_and_slider_crank_reject_what_cannot_assemble() {
     let r = reference::jansen_leg(&dims, 0.0);
     assert!(matches!(r, Err(Error::InvalidParameter { .. })), "{r:?}");
 }
+
+/// The closed-form pose keeps each dyad's assembly mode: over a full turn it follows the
+/// linkage's continuous solution. For a leg whose quadrilateral D-f-g-e is no rhombus
+/// (`leg_sweep`'s r2 = 7, r3 = r5 = 39, r4 = r6 = 21 mm) the two roots of g come equally
+/// far from D during the turn; picking the root farther from D at each angle, as the pose
+/// once did, jumped the foot by centimetres there.
+#[test]
+fn jansen_pose_follows_the_continuous_linkage_over_a_turn() {
+    let mm = 1e-3;
+    for dims in [
+        JansenDimensions::default(),
+        JansenDimensions {
+            r2: 7.0 * mm,
+            r3: 39.0 * mm,
+            r5: 39.0 * mm,
+            r4: 21.0 * mm,
+            r6: 21.0 * mm,
+            ..JansenDimensions::default()
+        },
+    ] {
+        let leg = reference::jansen_leg(&dims, 0.0).unwrap();
+        let mut cfg = leg.linkage.configuration();
+        let mut worst: f64 = 0.0;
+        for k in 0..=1440 {
+            let th = k as f64 * std::f64::consts::TAU / 1440.0;
+            leg.linkage.solve(th, &mut cfg).unwrap();
+            let pose = dims.pose(reference::LegMirror::AsGiven, th).unwrap();
+            let pos = |p: reference::BodyPoint| p.kinematics(&cfg).position;
+            for (closed, linkage) in [(pose.g, pos(leg.g)), (pose.foot, pos(leg.foot))] {
+                worst = worst.max((closed - linkage).norm());
+            }
+        }
+        assert!(worst < 1e-12, "{dims:?}: {worst:e} m");
+    }
+}
