@@ -216,6 +216,57 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// An error of the model during a run (a dead point reached mid-walk, for example),
+    /// with the time and state of the evaluation that failed.
+    #[error("at t = {t} s (θ = {theta}, θ̇ = {omega}): {source}")]
+    During {
+        /// Time of the failed evaluation, s (a stage of the step being attempted, or an
+        /// output sample).
+        t: f64,
+        /// Input coordinate there.
+        theta: f64,
+        /// Input rate there.
+        omega: f64,
+        /// The model's error.
+        source: Box<Error>,
+    },
+}
+
+impl Error {
+    /// This error as [`Error::During`] at time t (s) and state y; an error that already
+    /// says when it happened is returned as it is.
+    pub(crate) fn during(self, t: f64, y: [f64; 2]) -> Error {
+        match self {
+            Error::During { .. }
+            | Error::NonFinite { .. }
+            | Error::StepSizeUnderflow { .. }
+            | Error::TooManySteps { .. } => self,
+            other => Error::During {
+                t,
+                theta: y[0],
+                omega: y[1],
+                source: Box::new(other),
+            },
+        }
+    }
+
+    /// The error under any [`Error::During`] wrappers: the model's own.
+    ///
+    /// # Example
+    /// ```
+    /// use linkdyn::quadruped::{CrankArrangement, LegDimensions, Machine, MassAssumptions};
+    /// use linkdyn::quadruped::WalkOptions;
+    /// let m = Machine::new(LegDimensions::design_n(), CrankArrangement::A, MassAssumptions::default())?;
+    /// let e = m.walk(&WalkOptions { output_interval: -1.0, ..Default::default() }).unwrap_err();
+    /// assert!(matches!(e.root(), linkdyn::Error::InvalidParameter { .. }));
+    /// # Ok::<(), linkdyn::Error>(())
+    /// ```
+    pub fn root(&self) -> &Error {
+        match self {
+            Error::During { source, .. } => source.root(),
+            other => other,
+        }
+    }
 }
 
 /// `Result` with this crate's [`Error`].

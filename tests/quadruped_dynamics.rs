@@ -271,3 +271,46 @@ fn a_touch_down_keeps_the_pose_when_the_leg_is_no_rhombus() {
         );
     }
 }
+
+/// A design-N variation (arrangement B, links within 20 %) whose leg reaches a dead point
+/// 0.05–0.1 s into the walk: the error says when, with the state there, around the
+/// linkage's own `Singular`.
+#[test]
+fn a_dead_point_during_a_walk_comes_with_its_time() {
+    let d = LegDimensions {
+        r2: 0.009594709200000003,
+        r3: 0.039836432,
+        r4: 0.02753509,
+        r5: 0.045014496,
+        r6: 0.027257920000000005,
+        r7: 0.028385840000000002,
+        r8: 0.027544790000000003,
+        r9: 0.028727130000000003,
+        r10: 0.049649903999999995,
+        ..LegDimensions::design_n()
+    };
+    let m = Machine::new(d, CrankArrangement::B, MassAssumptions::default()).unwrap();
+    let e = m
+        .walk(&WalkOptions {
+            torque: 0.00776704,
+            slope: 0.0230766,
+            impact: ImpactLaw::CrankSpeedContinuous,
+            duration: 0.2,
+            theta0: 2.09132164,
+            ..Default::default()
+        })
+        .unwrap_err();
+    let linkdyn::Error::During {
+        t, theta, omega, ..
+    } = e
+    else {
+        panic!("{e:?}")
+    };
+    assert!(t > 0.05 && t < 0.1, "{e}");
+    let linkdyn::Error::Singular { theta: at, .. } = *e.root() else {
+        panic!("{e:?}")
+    };
+    assert_eq!(theta, at, "{e}");
+    assert!(omega.is_finite() && omega < 0.0, "{e}");
+    assert!(e.to_string().starts_with("at t = "), "{e}");
+}

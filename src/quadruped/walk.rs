@@ -292,14 +292,20 @@ fn foot_point(
 
 impl OdeSystem for WalkSystem<'_> {
     fn derivative(&mut self, t: f64, y: State) -> Result<State> {
-        let terms = self.eom.terms(t, y[0], y[1], &mut self.cfg)?;
+        let terms = self
+            .eom
+            .terms(t, y[0], y[1], &mut self.cfg)
+            .map_err(|e| e.during(t, y))?;
         Ok([y[1], terms.acceleration])
     }
     fn event_count(&self) -> usize {
         3
     }
-    fn events(&mut self, _t: f64, y: State, out: &mut [f64]) -> Result<()> {
-        self.eom.linkage().solve(y[0], &mut self.cfg)?;
+    fn events(&mut self, t: f64, y: State, out: &mut [f64]) -> Result<()> {
+        self.eom
+            .linkage()
+            .solve(y[0], &mut self.cfg)
+            .map_err(|e| e.during(t, y))?;
         // Only the heights: with the feet's local points at hand the foot's h and h′ are
         // never computed.
         for (o, leg) in out.iter_mut().zip(self.others) {
@@ -311,6 +317,13 @@ impl OdeSystem for WalkSystem<'_> {
         Direction::Falling
     }
     fn on_event(&mut self, i: usize, t: f64, y: State) -> Result<EventAction> {
+        self.touch_down(i, t, y).map_err(|e| e.during(t, y))
+    }
+}
+
+impl WalkSystem<'_> {
+    /// The support change at event i (time t, state y): see [`OdeSystem::on_event`].
+    fn touch_down(&mut self, i: usize, t: f64, y: State) -> Result<EventAction> {
         let to = self.others[i];
         let from = self.support;
         self.eom.linkage().solve(y[0], &mut self.cfg)?;
@@ -396,9 +409,7 @@ impl OdeSystem for WalkSystem<'_> {
         }
         Ok(EventAction::Reset([y[0], omega_after]))
     }
-}
 
-impl WalkSystem<'_> {
     fn torque_signed(&self) -> f64 {
         -self.torque
     }
@@ -466,7 +477,7 @@ impl SampleMaker<'_> {
                 self.summary.samples += 1;
                 sink(WalkRecord::Sample(&s));
             }
-            Err(e) => self.error = Some(e),
+            Err(e) => self.error = Some(e.during(t, y)),
         }
     }
 
@@ -566,8 +577,10 @@ impl Machine {
     ///
     /// # Errors
     /// Invalid options (among them an output interval that would store more than 10⁷
-    /// samples); the linkage's and integrator's errors (a dead point, a step-size
-    /// underflow) with the time and state where they happened. The model has no double
+    /// samples); the integrator's errors (a step-size underflow) with the time and state
+    /// where they happened; the model's (a dead point, a leg that cannot assemble at a
+    /// touch-down) as [`crate::Error::During`] with the time and state of the evaluation
+    /// that failed ([`crate::Error::root`] unwraps them). The model has no double
     /// support: where two feet reach the ground together and the plastic impact reverses
     /// the crank, the support chatters between them with θ̇ → 0 and the walk ends in
     /// [`crate::Error::TooManySteps`] (arrangement C of design N at t ≈ 0.99 s).
