@@ -37,7 +37,10 @@ pub enum ImpactLaw {
     #[default]
     Plastic,
     /// The crank speed is kept: θ̇⁺ = θ̇⁻. What a reader might assume; it is not a
-    /// momentum balance and can *create* energy when I_j > I_s.
+    /// momentum balance and can *create* energy when I_j > I_s. On some leg designs the
+    /// energy it creates grows from switch to switch without bound (a design-N variation
+    /// of arrangement C went from 7 J to 3 200 J created per switch in 10 ms) and the
+    /// walk ends in [`crate::Error::StepSizeUnderflow`] at a crank rate of 10¹¹ rad/s.
     CrankSpeedContinuous,
 }
 
