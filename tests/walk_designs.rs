@@ -1,0 +1,73 @@
+//! Walks of random variations of design N (every link within ±15 %, any crank
+//! arrangement, plastic impacts, a slope, a torque, a start angle): a walk that runs keeps
+//! its energy books, its feet above the ground and its carriage on a continuous path.
+//! This is the property that found a teleporting touch-down (the closed-form leg pose
+//! once picked g's root per angle) and a support choice that failed on one foot.
+
+use linkdyn::quadruped::*;
+use proptest::prelude::*;
+
+fn arrangement(k: u8) -> CrankArrangement {
+    match k % 3 {
+        0 => CrankArrangement::A,
+        1 => CrankArrangement::B,
+        _ => CrankArrangement::C,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn walks_of_random_designs_keep_their_books_and_their_feet_above_ground(
+        scale in prop::array::uniform9(0.85..1.15f64),
+        k in 0u8..3,
+        slope in -0.2..0.2f64,
+        torque in 0.002..0.02f64,
+        theta0 in 0.0..std::f64::consts::TAU,
+        wheel in any::<bool>(),
+    ) {
+        let n = LegDimensions::design_n();
+        let d = LegDimensions {
+            r2: n.r2 * scale[0],
+            r3: n.r3 * scale[1],
+            r4: n.r4 * scale[2],
+            r5: n.r5 * scale[3],
+            r6: n.r6 * scale[4],
+            r7: n.r7 * scale[5],
+            r8: n.r8 * scale[6],
+            r9: n.r9 * scale[7],
+            r10: n.r10 * scale[8],
+            ..n
+        };
+        // Designs that cannot assemble over a turn (about half of these) are refused up
+        // front, with a typed error.
+        let Ok(m) = Machine::new(d, arrangement(k), MassAssumptions::default()) else {
+            return Ok(());
+        };
+        let options = WalkOptions {
+            duration: 0.5,
+            slope,
+            torque,
+            theta0,
+            drive: if wheel { Drive::WheelShaft } else { Drive::CrankShaft },
+            // Design N takes ≈ 250 steps for this; a support that chatters (two feet
+            // landing together) would take a million before `TooManySteps`.
+            max_steps: 20_000,
+            ..Default::default()
+        };
+        // A walk may end in a typed error (a dead point, a leg that cannot land); one that
+        // runs must be physical.
+        let Ok(w) = m.walk(&options) else { return Ok(()); };
+        prop_assert!(w.energy_balance_error < 1e-6, "books {:e} J", w.energy_balance_error);
+        prop_assert!(w.switches.iter().all(|s| s.energy_lost >= -1e-12), "{:?}", w.switches);
+        for pair in w.samples.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            let moved = (b.crank_axis - a.crank_axis).norm();
+            let speed = a.carriage_velocity.norm().max(b.carriage_velocity.norm());
+            // 1 ms apart: no faster than the carriage's own speed allows (with margin).
+            prop_assert!(moved <= 2e-3 * speed + 1e-5, "t = {}: axis moved {moved} m at {speed} m/s", b.t);
+            prop_assert!(b.feet.iter().all(|f| f.y > -1e-6), "t = {}: feet {:?}", b.t, b.feet);
+        }
+    }
+}
