@@ -314,3 +314,68 @@ fn a_dead_point_during_a_walk_comes_with_its_time() {
     assert!(omega.is_finite() && omega < 0.0, "{e}");
     assert!(e.to_string().starts_with("at t = "), "{e}");
 }
+
+/// Two feet landing together in a cascade (a design-N variation of arrangement A, 11°
+/// uphill, a weak drive): the support alternates between the front feet with θ̇ falling by
+/// 2–4× per impact and the intervals with it (31, 17, 4.1, 2.4, 0.57 ms, …). Followed
+/// impact by impact it fell below what the events resolve and a foot sank 0.1 mm into the
+/// ground unseen; now the change that undoes the last one within 1 ms is taken as the
+/// cascade's limit, both feet down at rest, and here the drive cannot lift either: the
+/// machine stalls there, feet on or above the ground, its books closed.
+#[test]
+fn a_landing_cascade_ends_in_double_support_not_under_the_ground() {
+    let n = LegDimensions::design_n();
+    let scale = [
+        1.0819021214350988,
+        0.9170840984332717,
+        1.0588654109143973,
+        0.9983384058696845,
+        0.9272478562587375,
+        1.0638076384045136,
+        0.9448497186630624,
+        0.904652708233481,
+        0.85,
+    ];
+    let d = LegDimensions {
+        r2: n.r2 * scale[0],
+        r3: n.r3 * scale[1],
+        r4: n.r4 * scale[2],
+        r5: n.r5 * scale[3],
+        r6: n.r6 * scale[4],
+        r7: n.r7 * scale[5],
+        r8: n.r8 * scale[6],
+        r9: n.r9 * scale[7],
+        r10: n.r10 * scale[8],
+        ..n
+    };
+    let m = Machine::new(d, CrankArrangement::A, MassAssumptions::default()).unwrap();
+    let w = m
+        .walk(&WalkOptions {
+            duration: 0.5,
+            slope: -0.19795790784047634,
+            torque: 0.002,
+            theta0: 0.5815870345344053,
+            ..Default::default()
+        })
+        .unwrap();
+    let stalled = w
+        .stalled
+        .expect("the cascade ends at rest with no foot able to lift");
+    assert!((stalled - 0.1138).abs() < 1e-3, "stalled at {stalled} s");
+    let last = w.switches.last().unwrap();
+    assert_eq!(last.omega.1, 0.0, "{last:?}");
+    assert!(w.switches.len() <= 8, "{} switches", w.switches.len());
+    for s in &w.samples {
+        assert!(
+            s.feet.iter().all(|f| f.y > -1e-9),
+            "t = {}: {:?}",
+            s.t,
+            s.feet
+        );
+    }
+    assert!(
+        w.energy_balance_error < 1e-9,
+        "{:e} J",
+        w.energy_balance_error
+    );
+}

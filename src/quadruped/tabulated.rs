@@ -486,7 +486,15 @@ impl OdeSystem for TableWalk<'_> {
         let old_slot = others(to).iter().position(|&l| l == from).unwrap_or(0);
         let old_height_slope = after.slope(PER_FOOT * old_slot);
         let mut stalled = false;
-        if matches!(self.impact, ImpactLaw::Plastic) && old_height_slope * omega_after < 0.0 {
+        // A change that undoes the last one within the window: two feet landing together
+        // in a cascade, taken at its limit, as in `Machine::walk`.
+        let chatter = self
+            .switches
+            .last()
+            .is_some_and(|s| s.from == to && s.to == from && t - s.t < super::walk::CHATTER_WINDOW);
+        if matches!(self.impact, ImpactLaw::Plastic)
+            && (chatter || old_height_slope * omega_after < 0.0)
+        {
             omega_after = 0.0;
             let a_from = s.eom.terms(self.loads, t, y[0], 0.0)?.acceleration;
             let a_to = j.eom.terms(self.loads, t, y[0], 0.0)?.acceleration;

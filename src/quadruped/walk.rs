@@ -208,9 +208,10 @@ pub struct WalkSummary {
     pub loop_residual: f64,
     /// Integrator steps accepted.
     pub steps: usize,
-    /// When the machine stalled, s: two feet landed together, the plastic impact brought
-    /// it to rest in double support and the drive could lift neither foot; the walk ends
-    /// there (`None`: it walked the whole duration).
+    /// When the machine stalled, s: two feet landed together (at once or in a cascade,
+    /// see [`Machine::walk`]), the plastic impact brought it to rest in double support and
+    /// the drive could lift neither foot; the walk ends there (`None`: it walked the whole
+    /// duration).
     pub stalled: Option<f64>,
 }
 
@@ -256,7 +257,14 @@ struct WalkSystem<'m> {
     feet_local: [Vec2; 4],
     /// When the machine came to rest in double support with no foot able to lift, s.
     stalled: Option<f64>,
+    /// The last support change: time (s), from, to.
+    last_switch: Option<(f64, Leg, Leg)>,
 }
+
+/// Two support changes between the same two feet, back and forth, closer together than
+/// this (s) are taken as the two feet landing together (see `WalkSystem::touch_down`). The
+/// machine's switches are ≈ 56 ms apart; at 30 rad/s the crank turns 0.03 rad in 1 ms.
+pub(super) const CHATTER_WINDOW: f64 = 1e-3;
 
 fn others(support: Leg) -> [Leg; 3] {
     let mut o = [Leg::LeftFront; 3];
@@ -351,9 +359,20 @@ impl WalkSystem<'_> {
         // down, double support leaves no motion (F = 0) and the impact takes all the kinetic
         // energy. From that rest the drive restarts the support under which the other foot
         // lifts; if neither does, the machine has stalled and the walk ends there.
+        //
+        // Two feet can also land together in a cascade: each impact lifts the old foot a
+        // little, gravity brings it back, the support alternates with θ̇ shrinking by a
+        // constant factor and the intervals with it, converging in finite time (Zeno) on
+        // the same double support at rest. Followed impact by impact it soon falls below
+        // what the events can resolve, and a foot sinks into the ground unseen; so a
+        // change that undoes the last one within `CHATTER_WINDOW` is taken as the cascade's
+        // limit, the double landing at rest.
+        let chatter = self
+            .last_switch
+            .is_some_and(|(t_last, f, tt)| f == to && tt == from && t - t_last < CHATTER_WINDOW);
         let (mut to, mut after, mut sl) = (to, after, sl);
         if matches!(self.impact, ImpactLaw::Plastic)
-            && self.foot(&after, from).h.y * omega_after < 0.0
+            && (chatter || self.foot(&after, from).h.y * omega_after < 0.0)
         {
             omega_after = 0.0;
             let a_from = self.eom.terms_at(t, 0.0, &before)?.acceleration;
@@ -374,6 +393,7 @@ impl WalkSystem<'_> {
             }
         }
         let i_j = if to == from { i_s } else { i_j };
+        self.last_switch = Some((t, from, to));
         let lost = 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after;
         let speed = |c: &Configuration, w: f64| c.body(bodies::FRAME).origin_h.x * w;
         // Drive work up to the switch, then a fresh phase.
@@ -406,7 +426,14 @@ impl WalkSystem<'_> {
         *self.eom.linkage_mut() = sl;
         self.cfg = after;
         self.support = to;
-        self.others = others(to);
+        if to != from {
+            // The old support foot takes the event slot of the foot that landed, so the
+            // integrator's "just fired" rule applies to it: it starts a round-off from the
+            // ground, and its starting side is taken from where it goes (it lifts), not
+            // from the sign of that round-off. A foot that lifts at µm/s and comes back
+            // down is then seen to land again.
+            self.others[i] = from;
+        }
         if self.stalled.is_some() {
             return Ok(EventAction::Stop);
         }
@@ -583,10 +610,14 @@ impl Machine {
     /// samples); the integrator's errors (a step-size underflow) with the time and state
     /// where they happened; the model's (a dead point, a leg that cannot assemble at a
     /// touch-down) as [`crate::Error::During`] with the time and state of the evaluation
-    /// that failed ([`crate::Error::root`] unwraps them). The model has no double
-    /// support: where two feet reach the ground together and the plastic impact reverses
-    /// the crank, the support chatters between them with θ̇ → 0 and the walk ends in
-    /// [`crate::Error::TooManySteps`] (arrangement C of design N at t ≈ 0.99 s).
+    /// that failed ([`crate::Error::root`] unwraps them).
+    ///
+    /// Where two feet land together — at once, where the plastic impact would drive the
+    /// old support foot back into the ground, or in a cascade of impacts alternating
+    /// between them, taken at its limit once a support change undoes the last one within
+    /// 1 ms — both stay down at rest (double support leaves no motion) and the drive
+    /// restarts the support under which the other foot lifts; if neither lifts, the walk
+    /// ends there ([`Walk::stalled`]; arrangement C of design N at t ≈ 0.122 s).
     ///
     /// # Example
     /// ```
@@ -678,6 +709,7 @@ impl Machine {
             others: others(support),
             feet_local: Leg::ALL.map(|leg| self.foot_local(leg)),
             stalled: None,
+            last_switch: None,
         };
         // The samples are made on a second copy of the model, as the integrator's copy
         // is busy; a fresh clone of each support linkage, so every sample is solved alike.
