@@ -1,3 +1,4 @@
+#![cfg(feature = "quadruped")]
 //! Walks of random variations of design N (every link within ±15 %, any crank
 //! arrangement, plastic impacts, a slope, a torque, a start angle): a walk that runs keeps
 //! its energy books, its feet above the ground and its carriage on a continuous path.
