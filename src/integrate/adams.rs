@@ -8,8 +8,8 @@
 
 use super::events::{dispatch, EventScratch};
 use super::{
-    check_span, derivative, is_finite_state, Dense, EventAction, OdeSystem, Outcome, Report, State,
-    Stats, StepView, Termination,
+    check_span, derivative, is_finite_state, Adaptive, Dense, EventAction, OdeSystem, Outcome,
+    Report, State, Stats, StepView, Termination,
 };
 use crate::{Error, Result};
 
@@ -264,25 +264,7 @@ impl Adams {
     /// assert!(Adams::new(AdamsOptions::default()).is_ok());
     /// ```
     pub fn new(options: AdamsOptions) -> Result<Adams> {
-        use crate::error::{non_negative, positive};
-        non_negative(|| "Adams rtol".into(), options.rtol)?;
-        positive(|| "Adams atol[θ]".into(), options.atol[0])?;
-        positive(|| "Adams atol[θ̇]".into(), options.atol[1])?;
-        if let Some(h) = options.initial_step {
-            positive(|| "Adams initial step (s)".into(), h)?;
-        }
-        if options.max_step.is_nan() || options.max_step <= 0.0 {
-            return Err(Error::InvalidParameter {
-                item: "Adams max step (s)".into(),
-                value: options.max_step,
-                reason: "must be > 0 (∞ allowed)",
-            });
-        }
-        non_negative(
-            || "Adams relative min step".into(),
-            options.min_step_relative,
-        )?;
-        positive(|| "event tolerance (s)".into(), options.event_tolerance)?;
+        Self::adaptive(&options).check()?;
         if !(1..=MAX_ORDER).contains(&options.max_order) {
             return Err(Error::InvalidParameter {
                 item: "Adams max order".into(),
@@ -300,6 +282,20 @@ impl Adams {
     /// The options this integrator was built with.
     pub fn options(&self) -> &AdamsOptions {
         &self.options
+    }
+
+    /// The settings shared with DOPRI5.
+    fn adaptive(o: &AdamsOptions) -> Adaptive<'static> {
+        Adaptive {
+            name: "Adams",
+            rtol: o.rtol,
+            atol: o.atol,
+            initial_step: o.initial_step,
+            max_step: o.max_step,
+            min_step_relative: o.min_step_relative,
+            max_steps: o.max_steps,
+            event_tolerance: o.event_tolerance,
+        }
     }
 
     /// Integrates `sys` from `(t0, y0)` to `t_end` (s) with adaptive steps and orders,
@@ -368,34 +364,8 @@ impl Adams {
         let mut order = 1;
         let mut starting = true;
         while t < t_end {
-            let steps = stats.accepted + stats.rejected;
-            if steps >= o.max_steps {
-                return Err(Error::TooManySteps {
-                    t,
-                    steps,
-                    theta: y[0],
-                    omega: y[1],
-                });
-            }
-            h = h.min(o.max_step);
-            let floor = o.min_step_relative * t.abs().max(1.0);
-            if t_end - t <= floor {
-                // Less than the floor is left (an event located just short of t_end, or
-                // a span that short): that is the last step, not an underflow.
-                h = t_end - t;
-            } else if h < floor || t + h == t {
-                return Err(Error::StepSizeUnderflow {
-                    t,
-                    step: h,
-                    theta: y[0],
-                    omega: y[1],
-                });
-            }
-            let last = t + 1.01 * h >= t_end;
-            if last {
-                h = t_end - t;
-            }
-            let t1 = if last { t_end } else { t + h };
+            let t1;
+            (h, t1) = Self::adaptive(&o).next_step(t, y, t_end, h, &stats)?;
             let step = self.attempt(sys, y, t1, h, order, &mut stats)?;
             let step = match step {
                 Some(s) if s.err[1] <= 1.0 => s,

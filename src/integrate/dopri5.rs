@@ -2,10 +2,10 @@
 
 use super::events::{dispatch, EventScratch};
 use super::{
-    check_span, derivative, is_finite_state, Dense, EventAction, OdeSystem, Outcome, Report, State,
-    Stats, StepView, Termination,
+    check_span, derivative, is_finite_state, Adaptive, Dense, EventAction, OdeSystem, Outcome,
+    Report, State, Stats, StepView, Termination,
 };
-use crate::{Error, Result};
+use crate::Result;
 
 // Dormand & Prince (1980) coefficients as in Hairer, Nørsett & Wanner, "Solving Ordinary
 // Differential Equations I", 2nd ed., Table II.5.2, and their code dopri5.f.
@@ -134,25 +134,7 @@ impl Dopri5 {
     /// not > 0 (∞ allowed), `min_step_relative` is negative or not finite, or
     /// `event_tolerance` is not finite and > 0.
     pub fn new(options: Dopri5Options) -> Result<Dopri5> {
-        use crate::error::{non_negative, positive};
-        non_negative(|| "DOPRI5 rtol".into(), options.rtol)?;
-        positive(|| "DOPRI5 atol[θ]".into(), options.atol[0])?;
-        positive(|| "DOPRI5 atol[θ̇]".into(), options.atol[1])?;
-        if let Some(h) = options.initial_step {
-            positive(|| "DOPRI5 initial step (s)".into(), h)?;
-        }
-        if options.max_step.is_nan() || options.max_step <= 0.0 {
-            return Err(Error::InvalidParameter {
-                item: "DOPRI5 max step (s)".into(),
-                value: options.max_step,
-                reason: "must be > 0 (∞ allowed)",
-            });
-        }
-        non_negative(
-            || "DOPRI5 relative min step".into(),
-            options.min_step_relative,
-        )?;
-        positive(|| "event tolerance (s)".into(), options.event_tolerance)?;
+        Self::adaptive(&options).check()?;
         Ok(Dopri5 {
             options,
             events: EventScratch::default(),
@@ -162,6 +144,20 @@ impl Dopri5 {
     /// The options this integrator was built with.
     pub fn options(&self) -> &Dopri5Options {
         &self.options
+    }
+
+    /// The settings shared with Adams.
+    fn adaptive(o: &Dopri5Options) -> Adaptive<'static> {
+        Adaptive {
+            name: "DOPRI5",
+            rtol: o.rtol,
+            atol: o.atol,
+            initial_step: o.initial_step,
+            max_step: o.max_step,
+            min_step_relative: o.min_step_relative,
+            max_steps: o.max_steps,
+            event_tolerance: o.event_tolerance,
+        }
     }
 
     /// Integrates `sys` from `(t0, y0)` to `t_end` (s) with adaptive steps, reporting every
@@ -228,34 +224,8 @@ impl Dopri5 {
         let mut err_old: f64 = 1e-4;
         let mut rejected_last = false;
         while t < t_end {
-            let steps = stats.accepted + stats.rejected;
-            if steps >= o.max_steps {
-                return Err(Error::TooManySteps {
-                    t,
-                    steps,
-                    theta: y[0],
-                    omega: y[1],
-                });
-            }
-            h = h.min(o.max_step);
-            let floor = o.min_step_relative * t.abs().max(1.0);
-            if t_end - t <= floor {
-                // Less than the floor is left (an event located just short of t_end, or
-                // a span that short): that is the last step, not an underflow.
-                h = t_end - t;
-            } else if h < floor || t + h == t {
-                return Err(Error::StepSizeUnderflow {
-                    t,
-                    step: h,
-                    theta: y[0],
-                    omega: y[1],
-                });
-            }
-            let last = t + 1.01 * h >= t_end;
-            if last {
-                h = t_end - t;
-            }
-            let t1 = if last { t_end } else { t + h };
+            let t1;
+            (h, t1) = Self::adaptive(&o).next_step(t, y, t_end, h, &stats)?;
             let attempt = self.attempt(sys, t, y, k1, h, &mut stats)?;
             let Some(Attempt { y1, k7, err, dense }) = attempt else {
                 // A stage state overflowed: shrink as hard as the controller allows.

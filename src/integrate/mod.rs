@@ -484,6 +484,90 @@ fn derivative<S: OdeSystem + ?Sized>(
     }
 }
 
+/// The settings both adaptive integrators share, as they check them and bound each step.
+#[derive(Debug, Clone, Copy)]
+struct Adaptive<'a> {
+    /// "DOPRI5" or "Adams", for the errors' item names.
+    name: &'a str,
+    rtol: f64,
+    atol: State,
+    initial_step: Option<f64>,
+    max_step: f64,
+    min_step_relative: f64,
+    max_steps: usize,
+    event_tolerance: f64,
+}
+
+impl Adaptive<'_> {
+    /// [`Error::InvalidParameter`] for a negative or non-finite `rtol`, an `atol` component
+    /// that is not finite and > 0, an `initial_step` given but not finite and > 0, a
+    /// `max_step` not > 0 (∞ allowed), a negative or non-finite `min_step_relative`, an
+    /// `event_tolerance` not finite and > 0.
+    fn check(&self) -> Result<()> {
+        use crate::error::{non_negative, positive};
+        let name = self.name;
+        non_negative(|| format!("{name} rtol"), self.rtol)?;
+        positive(|| format!("{name} atol[θ]"), self.atol[0])?;
+        positive(|| format!("{name} atol[θ̇]"), self.atol[1])?;
+        if let Some(h) = self.initial_step {
+            positive(|| format!("{name} initial step (s)"), h)?;
+        }
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
+            return Err(Error::InvalidParameter {
+                item: format!("{name} max step (s)"),
+                value: self.max_step,
+                reason: "must be > 0 (∞ allowed)",
+            });
+        }
+        non_negative(
+            || format!("{name} relative min step"),
+            self.min_step_relative,
+        )?;
+        positive(|| "event tolerance (s)".into(), self.event_tolerance)?;
+        Ok(())
+    }
+
+    /// The step to attempt from (t, y) towards `t_end` when the controller asks for `h`:
+    /// `(h, t1)`, bounded by `max_step` and shortened to end at `t_end` when it would end
+    /// within 1 % of it. Less than the step floor (`min_step_relative` · max(|t|, 1 s))
+    /// left to `t_end` is the last step.
+    ///
+    /// # Errors
+    /// [`Error::TooManySteps`] after `max_steps` attempted steps;
+    /// [`Error::StepSizeUnderflow`] for a step below the floor (or one that does not move
+    /// t) while more than the floor is left.
+    fn next_step(&self, t: f64, y: State, t_end: f64, h: f64, stats: &Stats) -> Result<(f64, f64)> {
+        let steps = stats.accepted + stats.rejected;
+        if steps >= self.max_steps {
+            return Err(Error::TooManySteps {
+                t,
+                steps,
+                theta: y[0],
+                omega: y[1],
+            });
+        }
+        let mut h = h.min(self.max_step);
+        let floor = self.min_step_relative * t.abs().max(1.0);
+        if t_end - t <= floor {
+            // Less than the floor is left (an event located just short of t_end, or a
+            // span that short): that is the last step, not an underflow.
+            h = t_end - t;
+        } else if h < floor || t + h == t {
+            return Err(Error::StepSizeUnderflow {
+                t,
+                step: h,
+                theta: y[0],
+                omega: y[1],
+            });
+        }
+        if t + 1.01 * h >= t_end {
+            Ok((t_end - t, t_end))
+        } else {
+            Ok((h, t + h))
+        }
+    }
+}
+
 /// Checks the arguments common to both integrators.
 fn check_span(t0: f64, y0: State, t_end: f64) -> Result<()> {
     crate::error::finite(|| "integration start time t0 (s)".into(), t0)?;
