@@ -235,6 +235,7 @@ pub enum Error {
 impl Error {
     /// This error as [`Error::During`] at time t (s) and state y; an error that already
     /// says when it happened is returned as it is.
+    #[cfg_attr(not(feature = "quadruped"), allow(dead_code))] // the walk's
     pub(crate) fn during(self, t: f64, y: [f64; 2]) -> Error {
         match self {
             Error::During { .. }
