@@ -5,6 +5,10 @@ use linkdyn::quadruped::calibrate::{calibrate, CalibrationTargets};
 use linkdyn::quadruped::*;
 use linkdyn::{GeneralisedEom, Linkage};
 
+#[path = "common/designs.rs"]
+mod designs;
+use designs::design_n_scaled;
+
 fn design_n(arr: CrankArrangement) -> Machine {
     Machine::new(LegDimensions::design_n(), arr, MassAssumptions::default()).unwrap()
 }
@@ -324,8 +328,7 @@ fn a_dead_point_during_a_walk_comes_with_its_time() {
 /// machine stalls there, feet on or above the ground, its books closed.
 #[test]
 fn a_landing_cascade_ends_in_double_support_not_under_the_ground() {
-    let n = LegDimensions::design_n();
-    let scale = [
+    let d = design_n_scaled([
         1.0819021214350988,
         0.9170840984332717,
         1.0588654109143973,
@@ -335,19 +338,7 @@ fn a_landing_cascade_ends_in_double_support_not_under_the_ground() {
         0.9448497186630624,
         0.904652708233481,
         0.85,
-    ];
-    let d = LegDimensions {
-        r2: n.r2 * scale[0],
-        r3: n.r3 * scale[1],
-        r4: n.r4 * scale[2],
-        r5: n.r5 * scale[3],
-        r6: n.r6 * scale[4],
-        r7: n.r7 * scale[5],
-        r8: n.r8 * scale[6],
-        r9: n.r9 * scale[7],
-        r10: n.r10 * scale[8],
-        ..n
-    };
+    ]);
     let m = Machine::new(d, CrankArrangement::A, MassAssumptions::default()).unwrap();
     let w = m
         .walk(&WalkOptions {

@@ -8,6 +8,10 @@
 use linkdyn::quadruped::*;
 use proptest::prelude::*;
 
+#[path = "common/designs.rs"]
+mod designs;
+use designs::design_n_scaled;
+
 fn arrangement(k: u8) -> CrankArrangement {
     match k % 3 {
         0 => CrankArrangement::A,
@@ -28,19 +32,7 @@ proptest! {
         theta0 in 0.0..std::f64::consts::TAU,
         wheel in any::<bool>(),
     ) {
-        let n = LegDimensions::design_n();
-        let d = LegDimensions {
-            r2: n.r2 * scale[0],
-            r3: n.r3 * scale[1],
-            r4: n.r4 * scale[2],
-            r5: n.r5 * scale[3],
-            r6: n.r6 * scale[4],
-            r7: n.r7 * scale[5],
-            r8: n.r8 * scale[6],
-            r9: n.r9 * scale[7],
-            r10: n.r10 * scale[8],
-            ..n
-        };
+        let d = design_n_scaled(scale);
         // Designs that cannot assemble over a turn (about half of these) are refused up
         // front, with a typed error.
         let Ok(m) = Machine::new(d, arrangement(k), MassAssumptions::default()) else {
