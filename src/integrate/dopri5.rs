@@ -5,6 +5,8 @@ use super::{
     check_span, derivative, is_finite_state, Adaptive, Dense, EventAction, OdeSystem, Outcome,
     Report, State, Stats, StepView, Termination,
 };
+#[cfg(doc)]
+use crate::Error;
 use crate::Result;
 
 // Dormand & Prince (1980) coefficients as in Hairer, Nørsett & Wanner, "Solving Ordinary
