@@ -21,7 +21,7 @@ fn arrangement(k: u8) -> CrankArrangement {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
     #[test]
     fn walks_of_random_designs_keep_their_books_and_their_feet_above_ground(
@@ -52,14 +52,27 @@ proptest! {
         // A walk may end in a typed error (a dead point, a leg that cannot land); one that
         // runs must be physical.
         let Ok(w) = m.walk(&options) else { return Ok(()); };
-        prop_assert!(w.energy_balance_error < 1e-6, "books {:e} J", w.energy_balance_error);
+        // The books close to the integrator's accuracy, which scales with the energy that
+        // goes through the machine (a fast design does 9 J of drive work in 2 s and closes
+        // to 8.5e-6 J at rtol 1e-9); the old leg pose's teleport was 1.7e-4 J out of 0.5 s.
+        let bound = 1e-7 + 1e-6 * w.samples.last().map_or(0.0, |s| s.drive_work.abs());
+        prop_assert!(w.energy_balance_error < bound, "books {:e} J (bound {bound:e})", w.energy_balance_error);
         prop_assert!(w.switches.iter().all(|s| s.energy_lost >= -1e-12), "{:?}", w.switches);
         for pair in w.samples.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
             let moved = (b.crank_axis - a.crank_axis).norm();
-            let speed = a.carriage_velocity.norm().max(b.carriage_velocity.norm());
-            // 1 ms apart: no faster than the carriage's own speed allows (with margin).
-            prop_assert!(moved <= 2e-3 * speed + 1e-5, "t = {}: axis moved {moved} m at {speed} m/s", b.t);
+            // The fastest the carriage went between the two samples, as far as the records
+            // tell: at both samples and on both sides of any impact in between.
+            let impacts = w.switches.iter().filter(|s| s.t > a.t && s.t <= b.t);
+            let speed = impacts
+                .flat_map(|s| [s.carriage_speed.0.abs(), s.carriage_speed.1.abs()])
+                .fold(a.carriage_velocity.norm().max(b.carriage_velocity.norm()), f64::max);
+            // 1 ms apart: no further than that speed allows, with margin.
+            prop_assert!(
+                moved <= 2e-3 * speed + 1e-5,
+                "t = {}: axis moved {moved} m at ≤ {speed} m/s",
+                b.t
+            );
             prop_assert!(b.feet.iter().all(|f| f.y > -1e-6), "t = {}: feet {:?}", b.t, b.feet);
         }
     }
