@@ -193,6 +193,16 @@ impl History {
         self.e[0] = f;
     }
 
+    /// 1/(t_new − xⱼ) for the `n` newest points (n ≤ len), the divided differences'
+    /// denominators for a new point at t_new.
+    fn inverse_gaps(&self, t_new: f64, n: usize) -> [f64; SLOTS] {
+        let mut inv_d = [0.0; SLOTS];
+        for (inv, &x) in inv_d[..n].iter_mut().zip(&self.t) {
+            *inv = 1.0 / (t_new - x);
+        }
+        inv_d
+    }
+
     /// Makes (t_new, f) the newest point: `e[j]` ← f[t_new, x₀, …, x_{j−1}] for
     /// j ≤ `upto` (≤ len), with `inv_d[j]` = 1/(t_new − xⱼ); keeps `upto` + 1 points.
     fn push(&mut self, t_new: f64, f: State, inv_d: &[f64; SLOTS], upto: usize) {
@@ -438,10 +448,7 @@ impl Adams {
                         // The same model on: the truncated step is a shorter step, and the
                         // event time a new history point.
                         let upto = self.history.len.min(order + 1).min(MAX_ORDER);
-                        let mut inv_d = [0.0; SLOTS];
-                        for (inv, &x) in inv_d[..upto].iter_mut().zip(&self.history.t) {
-                            *inv = 1.0 / (t - x);
-                        }
+                        let inv_d = self.history.inverse_gaps(t, upto);
                         self.history.push(t, f, &inv_d, upto);
                     } else {
                         // A reset state, or a handler that switched the model: the stored
@@ -510,10 +517,7 @@ impl Adams {
         let fp = derivative(sys, t1, predicted, stats)?;
         // Divided differences with the new point: ĝⱼ = f[t1, x₀, …, x_{j−1}].
         let n_inv = hist.len.min(k + 2).min(MAX_ORDER);
-        let mut inv_d = [0.0; SLOTS];
-        for (inv, &x) in inv_d[..n_inv].iter_mut().zip(&hist.t) {
-            *inv = 1.0 / (t1 - x);
-        }
+        let inv_d = hist.inverse_gaps(t1, n_inv);
         let mut ext = [fp; 3]; // ĝ_{k−1}, ĝₖ, ĝ_{k+1}
         let mut carry = fp;
         for j in 1..=top {
@@ -767,10 +771,7 @@ mod tests {
         let mut t = 0.0;
         for n in 0..30usize {
             t += 0.05 + 0.04 * ((n * 7) % 5) as f64; // uneven steps
-            let mut inv_d = [0.0; SLOTS];
-            for (inv, x) in inv_d.iter_mut().zip(&hist.t[..hist.len]) {
-                *inv = 1.0 / (t - x);
-            }
+            let inv_d = hist.inverse_gaps(t, hist.len);
             let upto = hist.len.min(MAX_ORDER);
             hist.push(t, f(t), &inv_d, upto);
             times.insert(0, t);
@@ -816,10 +817,7 @@ mod tests {
                 .restart(t0, Oscillator.derivative(t0, exact(t0)).unwrap());
             for j in (0..k).rev() {
                 let t = -(j as f64) * h;
-                let mut inv_d = [0.0; SLOTS];
-                for (inv, x) in inv_d.iter_mut().zip(&a.history.t[..a.history.len]) {
-                    *inv = 1.0 / (t - x);
-                }
+                let inv_d = a.history.inverse_gaps(t, a.history.len);
                 let upto = a.history.len.min(MAX_ORDER);
                 a.history
                     .push(t, Oscillator.derivative(t, exact(t)).unwrap(), &inv_d, upto);
