@@ -9,7 +9,7 @@
 use super::events::{dispatch, EventScratch};
 use super::{
     check_span, derivative, is_finite_state, Adaptive, Dense, EventAction, OdeSystem, Outcome,
-    Report, State, Stats, StepView, Termination,
+    Report, State, Stats, StepView,
 };
 use crate::{Error, Result};
 
@@ -359,12 +359,7 @@ impl Adams {
         self.events.start(sys, t, y, None, &mut stats)?;
         let f0 = derivative(sys, t, y, &mut stats)?;
         if t_end == t0 {
-            return Ok(Outcome {
-                t,
-                y,
-                termination: Termination::EndTime,
-                stats,
-            });
+            return Ok(Outcome::end_time(t, y, stats));
         }
         self.history.restart(t, f0);
         let mut h = match o.initial_step {
@@ -430,14 +425,7 @@ impl Adams {
                 Some(located) => {
                     let record = dispatch(sys, located, &view, &mut observer, &mut stats)?;
                     if record.action == EventAction::Stop {
-                        return Ok(Outcome {
-                            t: record.t,
-                            y: record.after,
-                            termination: Termination::Event {
-                                index: record.index,
-                            },
-                            stats,
-                        });
+                        return Ok(Outcome::stopped(&record, stats));
                     }
                     let t_step = t;
                     (t, y) = (record.t, record.after);
@@ -467,12 +455,7 @@ impl Adams {
                 }
             }
         }
-        Ok(Outcome {
-            t,
-            y,
-            termination: Termination::EndTime,
-            stats,
-        })
+        Ok(Outcome::end_time(t, y, stats))
     }
 
     /// One PEC step of order `order` and size h from the newest history point (state y) to

@@ -3,7 +3,7 @@
 use super::events::{dispatch, EventScratch};
 use super::{
     check_span, derivative, is_finite_state, Adaptive, Dense, EventAction, OdeSystem, Outcome,
-    Report, State, Stats, StepView, Termination,
+    Report, State, Stats, StepView,
 };
 #[cfg(doc)]
 use crate::Error;
@@ -212,12 +212,7 @@ impl Dopri5 {
         self.events.start(sys, t, y, None, &mut stats)?;
         let mut k1 = derivative(sys, t, y, &mut stats)?;
         if t_end == t0 {
-            return Ok(Outcome {
-                t,
-                y,
-                termination: Termination::EndTime,
-                stats,
-            });
+            return Ok(Outcome::end_time(t, y, stats));
         }
         let mut h = match o.initial_step {
             Some(h) => h,
@@ -266,14 +261,7 @@ impl Dopri5 {
                     Some(located) => {
                         let record = dispatch(sys, located, &view, &mut observer, &mut stats)?;
                         if record.action == EventAction::Stop {
-                            return Ok(Outcome {
-                                t: record.t,
-                                y: record.after,
-                                termination: Termination::Event {
-                                    index: record.index,
-                                },
-                                stats,
-                            });
+                            return Ok(Outcome::stopped(&record, stats));
                         }
                         (t, y) = (record.t, record.after);
                         k1 = derivative(sys, t, y, &mut stats)?;
@@ -297,12 +285,7 @@ impl Dopri5 {
                 h /= (fac_err / SAFETY).min(1.0 / FAC_MIN);
             }
         }
-        Ok(Outcome {
-            t,
-            y,
-            termination: Termination::EndTime,
-            stats,
-        })
+        Ok(Outcome::end_time(t, y, stats))
     }
 
     /// One DOPRI5 step of size h from (t, y) with first stage k1. `None` if a stage state

@@ -392,6 +392,30 @@ pub struct Outcome {
     pub stats: Stats,
 }
 
+impl Outcome {
+    /// A run that reached its end time t (s) in state y.
+    fn end_time(t: f64, y: State, stats: Stats) -> Outcome {
+        Outcome {
+            t,
+            y,
+            termination: Termination::EndTime,
+            stats,
+        }
+    }
+
+    /// A run that an event's [`EventAction::Stop`] ended.
+    fn stopped(record: &EventRecord, stats: Stats) -> Outcome {
+        Outcome {
+            t: record.t,
+            y: record.after,
+            termination: Termination::Event {
+                index: record.index,
+            },
+            stats,
+        }
+    }
+}
+
 /// An integrator of [`OdeSystem`]s, so a simulation driver can be generic over the method.
 pub trait Integrator {
     /// Integrates `sys` from `(t0, y0)` to `t_end` (s, `t_end ≥ t0`), reporting every

@@ -3,7 +3,7 @@
 use super::events::{dispatch, EventScratch};
 use super::{
     check_span, derivative, is_finite_state, Dense, EventAction, OdeSystem, Outcome, Report, State,
-    Stats, StepView, Termination,
+    Stats, StepView,
 };
 use crate::{Error, Result};
 
@@ -159,14 +159,7 @@ impl Rk4 {
                 Some(located) => {
                     let record = dispatch(sys, located, &view, &mut observer, &mut stats)?;
                     if record.action == EventAction::Stop {
-                        return Ok(Outcome {
-                            t: record.t,
-                            y: record.after,
-                            termination: Termination::Event {
-                                index: record.index,
-                            },
-                            stats,
-                        });
+                        return Ok(Outcome::stopped(&record, stats));
                     }
                     (t, y) = (record.t, record.after);
                     f0 = derivative(sys, t, y, &mut stats)?;
@@ -175,12 +168,7 @@ impl Rk4 {
                 }
             }
         }
-        Ok(Outcome {
-            t,
-            y,
-            termination: Termination::EndTime,
-            stats,
-        })
+        Ok(Outcome::end_time(t, y, stats))
     }
 
     /// A stage derivative; a non-finite stage state is reported as such.
