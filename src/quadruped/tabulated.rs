@@ -488,10 +488,7 @@ impl OdeSystem for TableWalk<'_> {
         let mut stalled = false;
         // A change that undoes the last one within the window: two feet landing together
         // in a cascade, taken at its limit, as in `Machine::walk`.
-        let chatter = self
-            .switches
-            .last()
-            .is_some_and(|s| s.from == to && s.to == from && t - s.t < super::walk::CHATTER_WINDOW);
+        let chatter = super::walk::undoes(self.switches.last(), t, from, to);
         if matches!(self.impact, ImpactLaw::Plastic)
             && (chatter || old_height_slope * omega_after < 0.0)
         {

@@ -257,14 +257,21 @@ struct WalkSystem<'m> {
     feet_local: [Vec2; 4],
     /// When the machine came to rest in double support with no foot able to lift, s.
     stalled: Option<f64>,
-    /// The last support change: time (s), from, to.
-    last_switch: Option<(f64, Leg, Leg)>,
+    /// The last support change.
+    last_switch: Option<Switch>,
 }
 
 /// Two support changes between the same two feet, back and forth, closer together than
 /// this (s) are taken as the two feet landing together (see `WalkSystem::touch_down`). The
 /// machine's switches are ≈ 56 ms apart; at 30 rad/s the crank turns 0.03 rad in 1 ms.
-pub(super) const CHATTER_WINDOW: f64 = 1e-3;
+const CHATTER_WINDOW: f64 = 1e-3;
+
+/// Whether a support change `from` → `to` at time t (s) undoes the `last` one within
+/// [`CHATTER_WINDOW`]: two feet landing together in a cascade (see
+/// `WalkSystem::touch_down`). Shared by the exact walk and the walk on tables.
+pub(super) fn undoes(last: Option<&Switch>, t: f64, from: Leg, to: Leg) -> bool {
+    last.is_some_and(|s| s.from == to && s.to == from && t - s.t < CHATTER_WINDOW)
+}
 
 fn others(support: Leg) -> [Leg; 3] {
     let mut o = [Leg::LeftFront; 3];
@@ -367,9 +374,7 @@ impl WalkSystem<'_> {
         // what the events can resolve, and a foot sinks into the ground unseen; so a
         // change that undoes the last one within `CHATTER_WINDOW` is taken as the cascade's
         // limit, the double landing at rest.
-        let chatter = self
-            .last_switch
-            .is_some_and(|(t_last, f, tt)| f == to && tt == from && t - t_last < CHATTER_WINDOW);
+        let chatter = undoes(self.last_switch.as_ref(), t, from, to);
         let (mut to, mut after, mut sl) = (to, after, sl);
         if matches!(self.impact, ImpactLaw::Plastic)
             && (chatter || self.foot(&after, from).h.y * omega_after < 0.0)
@@ -393,15 +398,13 @@ impl WalkSystem<'_> {
             }
         }
         let i_j = if to == from { i_s } else { i_j };
-        self.last_switch = Some((t, from, to));
         let lost = 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after;
         let speed = |c: &Configuration, w: f64| c.body(bodies::FRAME).origin_h.x * w;
         // Drive work up to the switch, then a fresh phase.
         self.work = self.phase_work
             + self.torque_signed() * (drive_angle(self.drive, &before) - self.phase_angle);
         self.lost += lost;
-        let mut log = self.log.borrow_mut();
-        log.switches.push_back(Switch {
+        let switch = Switch {
             t,
             theta: y[0],
             from,
@@ -411,7 +414,10 @@ impl WalkSystem<'_> {
             energy_lost: lost,
             skid_speed: foot.h.x * y[1],
             foot_x: foot.position.x,
-        });
+        };
+        self.last_switch = Some(switch);
+        let mut log = self.log.borrow_mut();
+        log.switches.push_back(switch);
         self.phase_work = self.work;
         self.phase_angle = drive_angle(self.drive, &after);
         log.phases.push_back(Phase {
