@@ -48,6 +48,7 @@ pub mod calibrate;
 mod gait;
 mod geometry;
 mod machine;
+mod orbit;
 mod picture;
 mod tabulated;
 mod walk;
@@ -57,6 +58,7 @@ pub use geometry::{LegDimensions, LegPose, LegSide};
 pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
 };
+pub use orbit::{WalkOrbit, MAX_SETTLING_TURNS};
 pub use picture::WalkPicture;
 pub use tabulated::{TabulatedWalk, TabulatedWalkSample, WalkTableErrors, WalkTables};
 pub use walk::{

@@ -243,7 +243,7 @@ fn foot_point(cfg: &Configuration, feet_local: &[Vec2; 4], leg: Leg) -> PointKin
 /// The exact walk as a run in phases: the machine's EOM pinned at the support foot, in two
 /// slots (the phase run now and the one it left, whose equations the driver books the
 /// switch with); touch-down events; the impact law at a switch.
-struct ExactWalk<'m> {
+pub(super) struct ExactWalk<'m> {
     machine: &'m Machine,
     eoms: [GeneralisedEom<PlanarLinkage>; 2],
     slot: usize,
@@ -445,6 +445,27 @@ impl ExactWalk<'_> {
 }
 
 impl Machine {
+    /// The exact walk at crank angle θ₀ (rad) as a run in phases, standing on the foot the
+    /// geometry gives there at x = 0.
+    pub(super) fn exact_walk(&self, options: &WalkOptions, theta0: f64) -> Result<ExactWalk<'_>> {
+        let support = self.support_leg(theta0)?;
+        let sl = self.linkage(support, theta0, 0.0, 0.0)?;
+        Ok(ExactWalk {
+            machine: self,
+            eoms: [
+                self.eom(sl.linkage.clone(), options)?,
+                self.eom(sl.linkage.clone(), options)?,
+            ],
+            slot: 0,
+            support,
+            impact: options.impact,
+            others: others(support),
+            feet_local: Leg::ALL.map(|leg| self.foot_local(leg)),
+            stalled: None,
+            last_switch: None,
+        })
+    }
+
     /// The support linkage for foot `support` at x = `foot_x`, assembled at the pose of
     /// `from` (any solved configuration of this machine).
     ///
@@ -572,22 +593,7 @@ impl Machine {
         crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
         finite(|| "walk: theta0".into(), options.theta0)?;
         finite(|| "walk: omega0".into(), options.omega0)?;
-        let support = self.support_leg(options.theta0)?;
-        let sl = self.linkage(support, options.theta0, 0.0, 0.0)?;
-        let mut model = ExactWalk {
-            machine: self,
-            eoms: [
-                self.eom(sl.linkage.clone(), options)?,
-                self.eom(sl.linkage.clone(), options)?,
-            ],
-            slot: 0,
-            support,
-            impact: options.impact,
-            others: others(support),
-            feet_local: Leg::ALL.map(|leg| self.foot_local(leg)),
-            stalled: None,
-            last_switch: None,
-        };
+        let mut model = self.exact_walk(options, options.theta0)?;
         let gravity = Gravity::on_slope(options.gravity, options.slope)?.g;
         let mut summary = WalkSummary {
             samples: 0,
@@ -646,7 +652,7 @@ impl Machine {
 /// The driver's options of a walk: its duration and output interval, its integrator with
 /// the walk's rtol and step limit, absolute tolerances 1e-12 rad and 1e-10 rad/s, events
 /// located to 1e-12 s.
-fn walk_run_options(options: &WalkOptions) -> SimulationOptions {
+pub(super) fn walk_run_options(options: &WalkOptions) -> SimulationOptions {
     let (atol, event_tolerance) = ([1e-12, 1e-10], 1e-12);
     let method = match options.integrator {
         WalkIntegrator::Dopri5 => Method::Dopri5(Dopri5Options {

@@ -100,6 +100,7 @@ impl fmt::Debug for UserEvent {
 
 /// What a handler did, as recorded in an [`EventHit`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum HitAction {
     /// The run ended here.
     Stopped,
@@ -113,6 +114,7 @@ pub enum HitAction {
 
 /// An event that fired during a simulation.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EventHit {
     /// Index of the event in the order the events were added.
     pub index: usize,

@@ -55,8 +55,8 @@ mod trajectory;
 pub use driver::{run_phases, Bookkeeping, EventStorage, Record, WorkBooking, Workspace};
 pub use events::{EventFunction, EventHit, Handler, HitAction, StateMap, UserEvent};
 pub use periodic::{
-    OnUnstable, PeriodicOptions, PeriodicOrbit, NEUTRAL_BAND, RATE_DIFFERENCE_STEP,
-    STALL_TIME_FACTOR,
+    phases_periodic_orbit, phases_settling_time, OnUnstable, PeriodicOptions, PeriodicOrbit,
+    NEUTRAL_BAND, RATE_DIFFERENCE_STEP, RETURN_MAP_DIFFERENCE_STEP, STALL_TIME_FACTOR,
 };
 pub use phases::{
     Equations, OnEvent, Phase, PhaseEvent, PhaseSet, Phases, SwitchMap, TabulatedPhase, Transition,
