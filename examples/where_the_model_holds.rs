@@ -60,8 +60,17 @@ fn row(mass: f64, cg_x: f64) -> Result<Row, linkdyn::Error> {
 }
 
 fn main() -> Result<(), linkdyn::Error> {
-    let masses = [0.2, 0.3815, 0.5, 0.7, 1.0];
-    let cg_xs = [-0.11147, -0.09, -0.08, -0.075, -0.07, -0.06, -0.045, -0.03];
+    let masses = [0.2, DEFAULT_CARRIAGE_MASS, 0.5, 0.7, 1.0];
+    let cg_xs = [
+        DEFAULT_CARRIAGE_CG_X,
+        -0.09,
+        -0.08,
+        -0.075,
+        -0.07,
+        -0.06,
+        -0.045,
+        -0.03,
+    ];
     let cases: Vec<(f64, f64)> = masses
         .iter()
         .flat_map(|&m| cg_xs.iter().map(move |&x| (m, x)))

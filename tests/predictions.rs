@@ -4,16 +4,12 @@
 //!
 //! A change of the model, the masses or the steady-state definition that moves one of these
 //! must come with a change of results.md and of the band here, argued in its commit.
-//! The steady figures are means over whole crank turns for t ≥ 2 s of a 5 s walk from rest,
-//! as `examples/wooden_horse` reports them.
+//! The steady figures are those of the walk's periodic orbit over one crank turn
+//! (`Machine::periodic_orbit`), as `examples/wooden_horse` reports them.
 
-use linkdyn::quadruped::calibrate::{
-    critical_slope, steady_crank_speed, steady_mean, CYCLE_SAMPLES,
-};
+use linkdyn::quadruped::calibrate::{critical_slope, CYCLE_SAMPLES};
 use linkdyn::quadruped::*;
 use std::sync::OnceLock;
-
-const SETTLE: f64 = 2.0;
 
 fn machine(arrangement: CrankArrangement) -> Machine {
     Machine::new(
@@ -24,25 +20,24 @@ fn machine(arrangement: CrankArrangement) -> Machine {
     .expect("design N builds")
 }
 
-fn walk(arrangement: CrankArrangement, options: WalkOptions) -> Walk {
-    machine(arrangement).walk(&options).expect("walks")
-}
-
 fn options() -> WalkOptions {
     WalkOptions {
-        duration: 5.0,
+        rtol: 1e-10,
         ..Default::default()
     }
 }
 
-/// The crank-drive walk of arrangement A, shared by the tests that read it.
-fn walk_a() -> &'static Walk {
-    static WALK: OnceLock<Walk> = OnceLock::new();
-    WALK.get_or_init(|| walk(CrankArrangement::A, options()))
+/// The steady walk of `arrangement` under `options`, from a first guess of θ̇ (rad/s).
+fn orbit(arrangement: CrankArrangement, options: WalkOptions, guess: f64) -> WalkOrbit {
+    machine(arrangement)
+        .periodic_orbit(&options, guess, 1e-12)
+        .expect("a steady walk")
 }
 
-fn carriage_speed(w: &Walk) -> f64 {
-    steady_mean(w, SETTLE, |s| s.carriage_velocity.x).expect("whole turns after 2 s")
+/// The crank-drive orbit of arrangement A, shared by the tests that read it.
+fn orbit_a() -> &'static WalkOrbit {
+    static ORBIT: OnceLock<WalkOrbit> = OnceLock::new();
+    ORBIT.get_or_init(|| orbit(CrankArrangement::A, options(), -30.0))
 }
 
 /// `value` within `rel` (relative) of `centre`.
@@ -107,109 +102,130 @@ fn critical_slope_is_the_fitted_three_degrees() {
 
 #[test]
 fn crank_drive_speeds_are_the_fitted_thirty_rad_s_and_our_carriage_speed() {
-    let w = walk_a();
-    let crank = -steady_crank_speed(w, SETTLE).expect("whole turns after 2 s");
+    let o = orbit_a();
+    let crank = -o.crank.mean_speed;
     within("crank speed (rad/s), paper 30 (fitted)", crank, 30.0, 0.002);
     // The paper's 0.70 m/s does not follow from its 30 rad/s and 0.11 m stroke (0.53 m/s):
     // we lock ours and that the disagreement stays.
-    let v = carriage_speed(w);
+    let v = o.carriage_speed;
     within("carriage speed, crank drive (m/s), today", v, 0.526, 0.01);
     assert!(
         v < 0.8 * 0.70,
         "crank-drive speed {v} m/s now near the paper's 0.70"
     );
+    // The paper's runs are steady after 1.5 s; ours come within 1e-3 of the orbit later,
+    // at λ ≈ 0.67 per turn.
+    within(
+        "multiplier per turn, today",
+        o.crank.multiplier,
+        0.6718,
+        0.002,
+    );
+    let settle = machine(CrankArrangement::A)
+        .settling_time(&options(), o, 1e-3)
+        .expect("settles");
+    within(
+        "time from rest to 1e-3 of the orbit (s), today",
+        settle,
+        4.10,
+        0.02,
+    );
+    assert!(settle > 1.5, "now as fast as the paper's 1.5 s: {settle} s");
 }
 
 #[test]
 fn wheel_drive_speed_and_its_ratio_to_the_crank_drive() {
-    let wheel = walk(
+    let wheel = orbit(
         CrankArrangement::A,
         WalkOptions {
             drive: Drive::WheelShaft,
             ..options()
         },
+        -20.0,
     );
-    let (vw, va) = (carriage_speed(&wheel), carriage_speed(walk_a()));
-    within("carriage speed, wheel drive (m/s), today", vw, 0.366, 0.01);
+    let (vw, va) = (wheel.carriage_speed, orbit_a().carriage_speed);
+    within("carriage speed, wheel drive (m/s), today", vw, 0.376, 0.01);
+    // At the orbit the wheel drive is 4.5 % faster than the paper's 0.36 m/s (the 5 s
+    // window of the first edition gave 0.366, +1.5 %).
     within(
         "carriage speed, wheel drive (m/s), paper 0.36",
         vw,
         0.36,
-        0.03,
+        0.05,
     );
-    within("wheel/crank speed ratio, today", vw / va, 0.695, 0.01);
+    within("wheel/crank speed ratio, today", vw / va, 0.715, 0.01);
     assert!(vw < va, "the paper's ordering: the wheel drive is slower");
 }
 
 #[test]
 fn downhill_speed_at_four_degrees_without_torque() {
-    let down = walk(
-        CrankArrangement::A,
-        WalkOptions {
+    let down = |deg: f64| {
+        let o = WalkOptions {
             torque: 0.0,
-            slope: 4f64.to_radians(),
+            slope: deg.to_radians(),
             ..options()
-        },
-    );
-    let v = carriage_speed(&down);
-    within("downhill speed at 4° (m/s), today", v, 0.596, 0.01);
+        };
+        orbit(CrankArrangement::A, o, -30.0).carriage_speed
+    };
+    let v = down(4.0);
+    within("downhill speed at 4° (m/s), today", v, 0.599, 0.01);
     // The paper's 0.60 m/s comes without a slope; the slope that gives it is ours to lock.
-    let steeper = walk(
-        CrankArrangement::A,
-        WalkOptions {
-            torque: 0.0,
-            slope: 4.25f64.to_radians(),
-            ..options()
-        },
-    );
-    let v2 = carriage_speed(&steeper);
+    let v2 = down(4.25);
     let slope = 4.0 + (0.60 - v) / (v2 - v) * 0.25;
     within(
         "slope (deg) giving 0.60 m/s downhill, today",
         slope,
-        4.05,
+        4.01,
         0.0125,
     );
 }
 
 #[test]
 fn rear_foot_landings_cost_twelve_times_front_foot_landings_and_the_foot_pulls() {
-    let w = walk_a();
+    let o = orbit_a();
     let mean = |side: LegSide| {
-        let lost: Vec<f64> = w
+        let lost: Vec<f64> = o
+            .walk
             .switches
             .iter()
-            .filter(|s| s.t >= SETTLE && s.to.side() == side)
+            .filter(|s| s.to.side() == side)
             .map(|s| s.energy_lost)
             .collect();
         lost.iter().sum::<f64>() / lost.len() as f64
     };
     let ratio = mean(LegSide::Rear) / mean(LegSide::Front);
     within("rear / front landing loss, today", ratio, 11.8, 0.03);
-    let tail: Vec<_> = w.samples.iter().filter(|s| s.t >= SETTLE).collect();
-    let pulls = tail.iter().filter(|s| s.foot_force.y < 0.0).count();
-    let pull = pulls as f64 / tail.len() as f64;
+    let turn = &o.walk.samples;
+    let pulls = turn.iter().filter(|s| s.foot_force.y < 0.0).count();
+    let pull = pulls as f64 / turn.len() as f64;
     within(
-        "share of the steady walk the foot pulls, today",
+        "share of the steady turn the foot pulls, today",
         pull,
-        0.663,
+        0.657,
         0.03,
     );
 }
 
 #[test]
 fn arrangements_a_and_b_walk_b_faster_and_c_stalls() {
-    let b = walk(CrankArrangement::B, options());
-    let (va, vb) = (carriage_speed(walk_a()), carriage_speed(&b));
-    within("arrangement B speed (m/s), today", vb, 0.885, 0.01);
+    let b = orbit(CrankArrangement::B, options(), -60.0);
+    let (va, vb) = (orbit_a().carriage_speed, b.carriage_speed);
+    within("arrangement B speed (m/s), today", vb, 0.924, 0.01);
     assert!(
         vb > 1.5 * va,
         "B ({vb} m/s) is no longer much faster than A ({va} m/s)"
     );
-    assert!(walk_a().stalled.is_none() && b.stalled.is_none());
     let c = machine(CrankArrangement::C)
-        .walk(&options())
+        .walk(&WalkOptions {
+            duration: 1.0,
+            ..options()
+        })
         .expect("C's walk ends in a stall, not an error");
     let t = c.stalled.expect("arrangement C stalls in double support");
     within("arrangement C stall time (s), today", t, 0.122, 0.01);
+    let steady = machine(CrankArrangement::C).periodic_orbit(&options(), -30.0, 1e-12);
+    assert!(
+        matches!(steady, Err(linkdyn::Error::Stalled { .. })),
+        "C has no steady walk: {steady:?}"
+    );
 }

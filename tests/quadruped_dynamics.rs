@@ -136,18 +136,16 @@ fn rerunning_the_calibration_finds_the_defaults() {
 #[test]
 fn calibration_failures_name_the_setting_or_the_residual() {
     let m = design_n(CrankArrangement::A);
-    // 50 ms after the settle time is less than one crank turn (≈ 0.2 s at 30 rad/s): the
-    // steady speed cannot be measured.
-    let short = CalibrationTargets {
-        duration: 1.0,
-        settle: 0.95,
+    // With no drive torque on level ground the machine cannot walk a turn: the orbit search
+    // says it stalled, with the turn it tried.
+    let idle = CalibrationTargets {
+        torque: 0.0,
         ..Default::default()
     };
-    match calibrate(&m, &short) {
-        Err(linkdyn::Error::InvalidParameter { item, value, .. }) => {
-            assert_eq!(value, 0.95);
-            assert!(item.contains("settle"), "{item}");
-        }
+    match calibrate(&m, &idle) {
+        Err(linkdyn::Error::Stalled {
+            theta0, theta_end, ..
+        }) => assert!((theta0 - theta_end - std::f64::consts::TAU).abs() < 1e-12),
         other => panic!("{other:?}"),
     }
     // Type C has crank angles where gravity holds the machine back on every slope up to

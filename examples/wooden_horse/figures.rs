@@ -1,6 +1,6 @@
 //! The paper's Figs. 3–10 and our additional figures, from the runs of `main`.
 
-use crate::studies::{runs, Validity, MU, SETTLE};
+use crate::studies::{runs, Validity, MU};
 use linkdyn::plot::{Figure, Grid};
 use linkdyn::quadruped::{Gait, GaitSample, Leg, LegSide, Walk, WalkSample};
 use std::path::Path;
@@ -228,7 +228,7 @@ pub fn contact(dir: &Path, wa: &Walk, validity: &Validity) -> std::io::Result<()
         })
         .collect();
     let title = format!(
-        "Support-foot ground force: pulls {:.0} % of t ≥ {SETTLE} s, up to {:.2} N",
+        "Support-foot ground force: pulls {:.0} % of the steady turn, up to {:.2} N",
         100.0 * validity.pull_fraction,
         validity.largest_pull
     );
@@ -242,7 +242,7 @@ pub fn contact(dir: &Path, wa: &Walk, validity: &Validity) -> std::io::Result<()
         .push(
             Figure::new(
                 &format!(
-                    "Friction ratio the stance needs (median {:.2} for t ≥ {SETTLE} s)",
+                    "Friction ratio the stance needs (median {:.2} over the steady turn)",
                     validity.friction_ratio_median
                 ),
                 "t (s)",

@@ -11,11 +11,16 @@ mod figures;
 mod studies;
 mod summary;
 
-use linkdyn::quadruped::calibrate::{critical_slope, steady_mean, CYCLE_SAMPLES};
+use linkdyn::quadruped::calibrate::{critical_slope, CYCLE_SAMPLES};
 use linkdyn::quadruped::*;
 use std::fs;
 use std::path::{Path, PathBuf};
-use studies::{budget, slope_for_speed, study, validity, Budget, Validity, SETTLE};
+use studies::{budget, slope_for_speed, study, validity, Budget, Study, Validity};
+
+/// Newton tolerance of the periodic orbits, relative.
+const ORBIT_TOLERANCE: f64 = 1e-12;
+/// The orbits' integration tolerance: tight, for the multiplier (a difference quotient).
+const ORBIT_RTOL: f64 = 1e-10;
 
 fn csv(path: &Path, header: &str, rows: impl Iterator<Item = String>) -> std::io::Result<()> {
     let mut s = String::from(header);
@@ -83,24 +88,102 @@ fn switches_csv(dir: &Path, w: &Walk) -> std::io::Result<()> {
     )
 }
 
+/// The steady walk of `m` under `opts` (its periodic orbit), from a first guess of the crank
+/// rate (rad/s, negative forward).
+fn orbit(m: &Machine, opts: &WalkOptions, guess: f64) -> Steady {
+    m.periodic_orbit(
+        &WalkOptions {
+            rtol: ORBIT_RTOL,
+            ..*opts
+        },
+        guess,
+        ORBIT_TOLERANCE,
+    )
+}
+
 /// The steady downhill speed without torque at slopes from just above the critical one to
-/// 6°, (deg, m/s); a slope at which the machine does not walk is left out.
+/// 6°, (deg, m/s), each the mean speed of the orbit; a slope at which the machine has no
+/// steady walk is left out.
 fn downhill_speeds(a: &Machine, opts: &WalkOptions, critical_deg: f64) -> Vec<(f64, f64)> {
     let first = (critical_deg / 0.25).floor() * 0.25 + 0.25;
     let n = ((6.0 - first) / 0.25).round() as usize;
     (0..=n)
         .map(|k| first + 0.25 * k as f64)
         .filter_map(|g| {
-            let w = a
-                .walk(&WalkOptions {
-                    torque: 0.0,
-                    slope: g.to_radians(),
-                    ..*opts
-                })
-                .ok()?;
-            Some((g, steady_mean(&w, SETTLE, |s| s.carriage_velocity.x)?))
+            let down = WalkOptions {
+                torque: 0.0,
+                slope: g.to_radians(),
+                ..*opts
+            };
+            Some((g, orbit(a, &down, -30.0).ok()?.carriage_speed))
         })
         .collect()
+}
+
+type Steady = Result<WalkOrbit, linkdyn::Error>;
+
+/// The steady walks (periodic orbits) of the runs of [`Walks`], with their settling times
+/// from rest (1e-3 of the orbit).
+struct Orbits {
+    a: (Steady, Option<f64>),
+    b: (Steady, Option<f64>),
+    c: (Steady, Option<f64>),
+    wheel: (Steady, Option<f64>),
+    down: (Steady, Option<f64>),
+}
+
+impl Orbits {
+    fn new(
+        machine: impl Fn(CrankArrangement) -> linkdyn::Result<Machine>,
+        opts: &WalkOptions,
+    ) -> linkdyn::Result<Self> {
+        let settled = |m: &Machine, o: &WalkOptions, guess: f64| {
+            let steady = orbit(m, o, guess);
+            let t = steady.as_ref().ok().and_then(|s| {
+                let from_rest = WalkOptions {
+                    rtol: ORBIT_RTOL,
+                    ..*o
+                };
+                m.settling_time(&from_rest, s, 1e-3).ok()
+            });
+            (steady, t)
+        };
+        let a = machine(CrankArrangement::A)?;
+        let (wheel, down) = (Walks::wheel(opts), Walks::downhill(opts));
+        Ok(Self {
+            a: settled(&a, opts, -30.0),
+            b: settled(&machine(CrankArrangement::B)?, opts, -60.0),
+            c: settled(&machine(CrankArrangement::C)?, opts, -30.0),
+            wheel: settled(&a, &wheel, -20.0),
+            down: settled(&a, &down, -30.0),
+        })
+    }
+
+    fn studies(&self) -> [Study; 5] {
+        [&self.a, &self.b, &self.c, &self.wheel, &self.down].map(|(o, t)| study(o, *t))
+    }
+
+    /// The contact validity of every orbit, and the energy budget of A and B.
+    fn checks(&self, torque: f64) -> (Named<Validity>, Named<Budget>) {
+        let named = [
+            ("A", self.a.0.as_ref().ok()),
+            ("B", self.b.0.as_ref().ok()),
+            ("wheel_drive", self.wheel.0.as_ref().ok()),
+            ("downhill_4deg", self.down.0.as_ref().ok()),
+        ]
+        .map(|(n, w)| w.map(|w| (n, w)));
+        let checks = named
+            .iter()
+            .flatten()
+            .map(|(n, o)| (*n, validity(&o.walk, 0.0)))
+            .collect();
+        let budgets = named[..2]
+            .iter()
+            .flatten()
+            .map(|(n, o)| (*n, budget(o, torque)))
+            .collect();
+        (checks, budgets)
+    }
 }
 
 type Run = Result<Walk, linkdyn::Error>;
@@ -127,16 +210,26 @@ impl Walks {
             a: a.walk(opts),
             b: machine(CrankArrangement::B)?.walk(opts),
             c: machine(CrankArrangement::C)?.walk(opts),
-            wheel: a.walk(&WalkOptions {
-                drive: Drive::WheelShaft,
-                ..*opts
-            }),
-            down: a.walk(&WalkOptions {
-                torque: 0.0,
-                slope: 4f64.to_radians(),
-                ..*opts
-            }),
+            wheel: a.walk(&Self::wheel(opts)),
+            down: a.walk(&Self::downhill(opts)),
         })
+    }
+
+    /// `opts` under the wheel-shaft drive.
+    fn wheel(opts: &WalkOptions) -> WalkOptions {
+        WalkOptions {
+            drive: Drive::WheelShaft,
+            ..*opts
+        }
+    }
+
+    /// `opts` without torque, 4° downhill.
+    fn downhill(opts: &WalkOptions) -> WalkOptions {
+        WalkOptions {
+            torque: 0.0,
+            slope: 4f64.to_radians(),
+            ..*opts
+        }
     }
 
     fn write_csvs(&self, dir: &Path) -> std::io::Result<()> {
@@ -153,28 +246,6 @@ impl Walks {
             }
         }
         Ok(())
-    }
-
-    /// The contact validity of every run that walked, and the energy budget of A and B.
-    fn checks(&self, torque: f64) -> (Named<Validity>, Named<Budget>) {
-        let named = [
-            ("A", self.a.as_ref().ok()),
-            ("B", self.b.as_ref().ok()),
-            ("wheel_drive", self.wheel.as_ref().ok()),
-            ("downhill_4deg", self.down.as_ref().ok()),
-        ]
-        .map(|(n, w)| w.map(|w| (n, w)));
-        let checks = named
-            .iter()
-            .flatten()
-            .map(|(n, w)| (*n, validity(w, SETTLE)))
-            .collect();
-        let budgets = named[..2]
-            .iter()
-            .flatten()
-            .filter_map(|(n, w)| Some((*n, budget(w, torque)?)))
-            .collect();
-        (checks, budgets)
     }
 }
 
@@ -214,16 +285,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let wa = walks.a.as_ref().map_err(|e| e.clone())?;
     walks.write_csvs(&dir)?;
     switches_csv(&dir, wa)?;
-    let cycle: Vec<f64> = wa
-        .switches
-        .iter()
-        .rev()
-        .take(4)
-        .rev()
-        .map(|s| s.energy_lost)
-        .collect();
     let speeds = downhill_speeds(&a, &opts, gamma);
-    let (checks, budgets) = walks.checks(opts.torque);
+    let orbits = Orbits::new(machine, &opts)?;
+    let (checks, budgets) = orbits.checks(opts.torque);
+    let oa = orbits.a.0.as_ref().map_err(|e| e.clone())?;
+    let cycle: Vec<f64> = oa.walk.switches.iter().map(|s| s.energy_lost).collect();
 
     let runs = figures::Runs {
         arrangements: [("A", &walks.a), ("B", &walks.b), ("C", &walks.c)],
@@ -245,7 +311,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     fs::write(dir.join("walk.svg"), a.walk_svg(wa, &picture)?)?;
 
-    let (sa, sb, sc) = (study(&walks.a), study(&walks.b), study(&walks.c));
+    let [sa, sb, sc, sw, sd] = orbits.studies();
     let summary = summary::Summary {
         stroke: gait.advance_per_turn(),
         stride: gait.stride_height(),
@@ -256,8 +322,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         a: &sa,
         b: &sb,
         c: &sc,
-        wheel: &study(&walks.wheel),
-        downhill: &study(&walks.down),
+        wheel: &sw,
+        downhill: &sd,
         energy_per_switch: &cycle,
         validity: &checks,
         budgets: &budgets,

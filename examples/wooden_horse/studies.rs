@@ -1,27 +1,29 @@
-//! What the example measures on a walk: steady speeds and fluctuations, the energy budget
-//! per crank turn, and how far the model's contact assumptions hold.
+//! What the example measures on a steady walk (the periodic orbit of the crank over one
+//! turn): speeds and fluctuations, the multiplier and the time to reach it from rest, the
+//! energy budget per crank turn, and how far the model's contact assumptions hold.
 
-use linkdyn::quadruped::calibrate::{steady_crank_speed, steady_mean};
-use linkdyn::quadruped::{Leg, Walk, WalkSample};
+use linkdyn::quadruped::{Leg, Walk, WalkOrbit, WalkSample};
 use std::f64::consts::TAU;
-
-/// Samples before this time (s) are the start-up; the figures below use t ≥ SETTLE.
-pub const SETTLE: f64 = 2.0;
 
 /// The friction coefficient the validity figures compare the needed ratio |Fₜ/Fₙ| with.
 pub const MU: f64 = 0.8;
 
-/// Steady figures of one run.
+/// Steady figures of one run: its periodic orbit.
 pub struct Study {
     /// Mean carriage speed, m/s.
     pub carriage_speed: f64,
-    /// (max − min)/mean of the carriage speed.
+    /// (max − min)/mean of the carriage speed over the turn (samples and both sides of
+    /// each support change).
     pub speed_fluctuation: f64,
     /// Mean crank speed in the walking sense (−θ̇), rad/s.
     pub crank_speed: f64,
-    /// (max − min)/mean of the crank speed.
+    /// (max − min)/mean of the crank speed over the turn.
     pub crank_fluctuation: f64,
-    /// Whether the machine walks (mean speed above 0.05 m/s).
+    /// Multiplier λ per crank turn.
+    pub multiplier: f64,
+    /// Time from rest to within 1e-3 of the orbit, s.
+    pub settling_time: f64,
+    /// Whether the machine walks (an orbit with a mean speed above 0.05 m/s).
     pub walks: bool,
 }
 
@@ -34,36 +36,43 @@ fn range(samples: &[&WalkSample], f: impl Fn(&WalkSample) -> f64) -> (f64, f64) 
         })
 }
 
-fn steady(w: &Walk, settle: f64) -> Vec<&WalkSample> {
-    w.samples.iter().filter(|s| s.t >= settle).collect()
-}
-
-/// The steady figures of `walk` (NaN and `walks: false` when it failed).
-pub fn study(walk: &Result<Walk, linkdyn::Error>) -> Study {
-    let Ok(w) = walk else {
+/// The steady figures of `orbit` with its settling time from rest (NaN and
+/// `walks: false` when there is no orbit).
+pub fn study(orbit: &Result<WalkOrbit, linkdyn::Error>, settling: Option<f64>) -> Study {
+    let Ok(o) = orbit else {
         return Study {
             carriage_speed: f64::NAN,
             speed_fluctuation: f64::NAN,
             crank_speed: f64::NAN,
             crank_fluctuation: f64::NAN,
+            multiplier: f64::NAN,
+            settling_time: f64::NAN,
             walks: false,
         };
     };
-    let tail = steady(w, SETTLE);
-    let v = steady_mean(w, SETTLE, |s| s.carriage_velocity.x).unwrap_or(f64::NAN);
-    let om = steady_crank_speed(w, SETTLE).unwrap_or(f64::NAN);
-    let (vlo, vhi) = range(&tail, |s| s.carriage_velocity.x);
-    let (olo, ohi) = range(&tail, |s| s.omega);
+    let turn: Vec<&WalkSample> = o.walk.samples.iter().collect();
+    let v = o.carriage_speed;
+    // The carriage speed jumps at the support changes: their speeds before and after count.
+    let (vlo, vhi) = o
+        .walk
+        .switches
+        .iter()
+        .flat_map(|s| [s.carriage_speed.0, s.carriage_speed.1])
+        .fold(range(&turn, |s| s.carriage_velocity.x), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
     Study {
         carriage_speed: v,
         speed_fluctuation: (vhi - vlo) / v.abs(),
-        crank_speed: -om,
-        crank_fluctuation: (ohi - olo) / om.abs(),
+        crank_speed: -o.crank.mean_speed,
+        crank_fluctuation: o.crank.fluctuation,
+        multiplier: o.crank.multiplier,
+        settling_time: settling.unwrap_or(f64::NAN),
         walks: v.is_finite() && v > 0.05,
     }
 }
 
-/// The energy budget of a steady walk over its last whole crank turn: the drive's work
+/// The energy budget of a steady walk over one crank turn of its orbit: the drive's work
 /// against the impact losses, and the loss coefficient κ = ΔE/θ̇⁻² of each support change.
 ///
 /// At a plastic switch ΔE = ½I_s(1 − I_js²/(I_j·I_s))·θ̇⁻², so κ depends on the geometry
@@ -73,68 +82,56 @@ pub fn study(walk: &Result<Walk, linkdyn::Error>) -> Study {
 pub struct Budget {
     /// Drive work per crank turn (2π·T), J.
     pub work_per_turn: f64,
-    /// Impact losses over the last whole turn, J.
+    /// Impact losses over the turn, J.
     pub loss_per_turn: f64,
-    /// Support changes in the last whole turn.
+    /// Support changes in the turn.
     pub switches_per_turn: f64,
-    /// Σκ over the last whole turn, J·s²/rad².
+    /// Σκ over the turn, J·s²/rad².
     pub kappa_per_turn: f64,
-    /// Loss coefficient of each of the last turn's switches, J·s²/rad², with its new foot.
+    /// Loss coefficient of each of the turn's switches, J·s²/rad², with its new foot.
     pub kappa: Vec<(Leg, f64)>,
     /// The touch-down crank speed the budget allows, √(W/Σκ), rad/s.
     pub predicted_crank_speed: f64,
-    /// The measured κ-weighted root-mean-square crank speed just before the last turn's
-    /// touch-downs, √(Σκθ̇⁻²/Σκ), rad/s.
+    /// The κ-weighted root-mean-square crank speed just before the turn's touch-downs,
+    /// √(Σκθ̇⁻²/Σκ), rad/s.
     pub touchdown_crank_speed: f64,
-    /// The measured mean crank speed over the steady window, rad/s.
+    /// The mean crank speed of the orbit, rad/s.
     pub mean_crank_speed: f64,
-    /// Carriage advance per crank turn in the steady window, m.
+    /// Carriage advance per crank turn, m.
     pub advance_per_turn: f64,
 }
 
-/// The energy budget of `walk` under drive torque `torque` (N·m) over t ≥ [`SETTLE`].
-pub fn budget(walk: &Walk, torque: f64) -> Option<Budget> {
-    let tail = steady(walk, SETTLE);
-    let (first, last) = (tail.first()?, tail.last()?);
-    let turns = (first.theta - last.theta) / TAU;
-    if turns < 1.0 {
-        return None;
-    }
-    // θ decreases as the machine walks: the last turn's switches lie within 2π above the end.
-    let switches: Vec<_> = walk
-        .switches
-        .iter()
-        .filter(|s| s.t >= first.t && s.theta - last.theta < TAU)
-        .collect();
+/// The energy budget of `orbit` under drive torque `torque` (N·m).
+pub fn budget(orbit: &WalkOrbit, torque: f64) -> Budget {
+    let switches = &orbit.walk.switches;
     let kappa: Vec<(Leg, f64)> = switches
         .iter()
         .map(|s| (s.to, s.energy_lost / (s.omega.0 * s.omega.0)))
         .collect();
     let kappa_per_turn: f64 = kappa.iter().map(|k| k.1).sum();
-    let loss_per_turn: f64 = switches.iter().map(|s| s.energy_lost).sum();
     let work_per_turn = TAU * torque;
-    Some(Budget {
+    Budget {
         work_per_turn,
-        loss_per_turn,
+        loss_per_turn: orbit.impact_loss,
         switches_per_turn: switches.len() as f64,
         kappa_per_turn,
         kappa,
         predicted_crank_speed: (work_per_turn / kappa_per_turn).sqrt(),
-        touchdown_crank_speed: (loss_per_turn / kappa_per_turn).sqrt(),
-        mean_crank_speed: (first.theta - last.theta) / (last.t - first.t),
-        advance_per_turn: (last.crank_axis.x - first.crank_axis.x) / turns,
-    })
+        touchdown_crank_speed: (orbit.impact_loss / kappa_per_turn).sqrt(),
+        mean_crank_speed: -orbit.crank.mean_speed,
+        advance_per_turn: orbit.advance,
+    }
 }
 
-/// Where the model's contact assumptions hold over the steady part of a walk: the support
+/// Where the model's contact assumptions hold over a turn of the steady walk: the support
 /// foot is a bilateral pin, so it can pull; a real foot cannot, and slides unless the
 /// ground offers |Fₜ/Fₙ| by friction.
 pub struct Validity {
-    /// Share of the steady samples in which the support foot pulls (Fₙ < 0).
+    /// Share of the turn's samples in which the support foot pulls (Fₙ < 0).
     pub pull_fraction: f64,
     /// The largest pull, N (0 when it never pulls).
     pub largest_pull: f64,
-    /// Crank-angle intervals (deg of −θ mod 360°, as on Fig. 8) of the last steady turn in
+    /// Crank-angle intervals (deg of −θ mod 360°, as on Fig. 8) of the turn in
     /// which the foot pulls, in increasing order.
     pub pull_intervals_deg: Vec<(f64, f64)>,
     /// Median of |Fₜ/Fₙ| over the samples in which the foot pushes (NaN: it never does).
@@ -145,9 +142,9 @@ pub struct Validity {
     pub within_mu_fraction: f64,
 }
 
-/// The validity figures of `walk` over t ≥ `settle` (s).
-pub fn validity(walk: &Walk, settle: f64) -> Validity {
-    let tail = steady(walk, settle);
+/// The validity figures of `walk` (one turn of an orbit) over t ≥ `from` (s).
+pub fn validity(walk: &Walk, from: f64) -> Validity {
+    let tail: Vec<&WalkSample> = walk.samples.iter().filter(|s| s.t >= from).collect();
     let pulls = tail.iter().filter(|s| s.foot_force.y < 0.0).count();
     let largest_pull = tail.iter().map(|s| -s.foot_force.y).fold(0.0f64, f64::max);
     let mut ratios: Vec<f64> = tail

@@ -44,10 +44,13 @@ pub struct Summary<'a> {
 
 fn study_json(s: &Study) -> String {
     format!(
-        "{{\"carriage_speed_m_s\": {}, \"speed_fluctuation_rel\": {}, \"crank_speed_fluctuation_rel\": {}, \"walks\": {}}}",
+        "{{\"carriage_speed_m_s\": {}, \"speed_fluctuation_rel\": {}, \"crank_speed_rad_s\": {}, \"crank_speed_fluctuation_rel\": {}, \"multiplier_per_turn\": {}, \"settling_time_s\": {}, \"walks\": {}}}",
         num(s.carriage_speed),
         num(s.speed_fluctuation),
+        num(s.crank_speed),
         num(s.crank_fluctuation),
+        num(s.multiplier),
+        num(s.settling_time),
         s.walks
     )
 }
@@ -109,6 +112,15 @@ impl Summary<'_> {
         kv(
             "wheel_drive_carriage_speed_m_s",
             num(self.wheel.carriage_speed),
+        );
+        kv(
+            "steady_state",
+            format!(
+                "{{\"crank_drive\": {}, \"wheel_drive\": {}, \"downhill_4deg\": {}, \"settling_tolerance_rel\": 1e-3, \"paper_steady_after_s\": 1.5}}",
+                study_json(self.a),
+                study_json(self.wheel),
+                study_json(self.downhill)
+            ),
         );
         kv("critical_slope_deg", num(self.gamma_deg));
         kv("downhill_speed_m_s", num(self.downhill.carriage_speed));
@@ -192,6 +204,21 @@ impl Summary<'_> {
             "wheel/crank speed ratio",
             self.wheel.carriage_speed / self.a.carriage_speed,
             0.36 / 0.70,
+        );
+        row(
+            "time from rest to 1e-3 of steady, A (s)",
+            self.a.settling_time,
+            1.5,
+        );
+        row(
+            "time from rest to 1e-3, wheel drive (s)",
+            self.wheel.settling_time,
+            1.5,
+        );
+        note(
+            "multiplier per turn λ, A / B",
+            format!("{:.4} / {:.4}", self.a.multiplier, self.b.multiplier),
+            "n/a",
         );
         row(
             "critical downhill angle (deg) [fitted]",

@@ -26,7 +26,9 @@ fn whole_turns(walk: &Walk, settle: f64) -> Option<&[crate::quadruped::WalkSampl
     Some(&s[..=n])
 }
 
-/// Mean crank rate over whole crank turns after `settle` s, rad/s (negative forward).
+/// Mean crank rate over whole crank turns after `settle` s, rad/s (negative forward): a
+/// window of one walk. The steady state itself is the walk's periodic orbit,
+/// [`Machine::periodic_orbit`].
 pub fn steady_crank_speed(walk: &Walk, settle: f64) -> Option<f64> {
     let s = whole_turns(walk, settle)?;
     let (first, end) = (s.first()?, s.last()?);
@@ -117,19 +119,16 @@ pub fn critical_slope(machine: &Machine, n: usize) -> Result<f64> {
     Ok(hi)
 }
 
-/// Targets and settings of the mass fit.
+/// Targets of the mass fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationTargets {
-    /// Steady crank speed under `torque`, rad/s (magnitude). Paper: 30.
+    /// Steady crank speed under `torque`, rad/s (magnitude): the mean speed of the walk's
+    /// periodic orbit ([`Machine::periodic_orbit`]). Paper: 30.
     pub crank_speed: f64,
     /// Drive torque on the crank shaft, N·m. Paper: 0.004.
     pub torque: f64,
     /// Critical downhill angle, rad. Paper: 3°.
     pub critical_slope: f64,
-    /// Simulated time per speed evaluation, s. Default 5.
-    pub duration: f64,
-    /// Time after which the speed is averaged over whole turns, s. Default 2.
-    pub settle: f64,
 }
 
 impl Default for CalibrationTargets {
@@ -138,8 +137,6 @@ impl Default for CalibrationTargets {
             crank_speed: 30.0,
             torque: 0.004,
             critical_slope: 3f64.to_radians(),
-            duration: 5.0,
-            settle: 2.0,
         }
     }
 }
@@ -159,37 +156,31 @@ pub struct Calibration {
     pub iterations: usize,
 }
 
+/// Newton tolerance of the orbit behind each speed evaluation, relative.
+const ORBIT_TOLERANCE: f64 = 1e-11;
+
 fn evaluate(machine: &Machine, t: &CalibrationTargets, mass: f64, cg_x: f64) -> Result<(f64, f64)> {
     let mut m = machine.clone();
     m.mass.carriage_mass = mass;
     m.mass.carriage_cg = Vec2::new(cg_x, m.mass.carriage_cg.y);
     let gamma = critical_slope(&m, CYCLE_SAMPLES)?;
-    let walk = m.walk(&WalkOptions {
+    let options = WalkOptions {
         torque: t.torque,
-        duration: t.duration,
-        output_interval: 1e-3,
         ..Default::default()
-    })?;
-    let w = steady_crank_speed(&walk, t.settle).ok_or_else(|| Error::InvalidParameter {
-        item: format!(
-            "calibration: settle time (s) of a {} s walk{}",
-            t.duration,
-            walk.stalled
-                .map_or(String::new(), |ts| format!(" that stalled at {ts} s"))
-        ),
-        value: t.settle,
-        reason: "no whole crank turn after it to measure the steady speed",
-    })?;
-    Ok((-w, gamma))
+    };
+    let orbit = m.periodic_orbit(&options, -t.crank_speed, ORBIT_TOLERANCE)?;
+    Ok((-orbit.crank.mean_speed, gamma))
 }
 
 /// Fits the carriage mass and centre-of-gravity x of `machine` (other data as given) to
 /// the targets by Newton's method with a finite-difference Jacobian, starting from the
-/// machine's current values.
+/// machine's current values. The steady speed is the mean crank speed of the walk's
+/// periodic orbit under the target torque ([`Machine::periodic_orbit`], default walk
+/// options otherwise).
 ///
 /// # Errors
-/// The walk's errors; [`Error::InvalidParameter`] when no whole crank turn follows the
-/// settle time; [`Error::NotConverged`] when Newton does not converge in 12 steps (the
+/// The orbit's errors ([`Error::Stalled`] for a machine that does not walk a turn);
+/// [`Error::NotConverged`] when Newton does not converge in 12 steps (the
 /// residual is the larger of the speed and slope residuals in units of their tolerances,
 /// 2e-3 rad/s and 1e-6 rad).
 pub fn calibrate(machine: &Machine, targets: &CalibrationTargets) -> Result<Calibration> {

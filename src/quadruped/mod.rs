@@ -67,6 +67,6 @@ pub use walk::{
 };
 
 /// Fitted mass of frame + carriage, kg (see `calibrate`).
-pub const DEFAULT_CARRIAGE_MASS: f64 = 0.3815;
+pub const DEFAULT_CARRIAGE_MASS: f64 = 0.3887;
 /// Fitted x of the frame + carriage centre of gravity in the frame, m (see `calibrate`).
-pub const DEFAULT_CARRIAGE_CG_X: f64 = -0.11147;
+pub const DEFAULT_CARRIAGE_CG_X: f64 = -0.11141;
