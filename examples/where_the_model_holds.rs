@@ -1,62 +1,94 @@
-//! Where the wooden horse's single-DOF model holds: a scan of the carriage's mass and
-//! centre of gravity for walks whose support foot pushes on the ground (Fₙ ≥ 0) over the
-//! whole steady cycle with a friction ratio |Fₜ/Fₙ| ≤ μ = 0.8 (issue 18, item 6).
+//! Where the wooden horse's single-DOF model holds: a scan of the carriage's mass, its
+//! centre of gravity (x and height) and a viscous bearing friction on the crank for walks
+//! whose support foot pushes on the ground (Fₙ ≥ 0) over the whole steady cycle with a
+//! friction ratio |Fₜ/Fₙ| ≤ μ = 0.8 (issue 18, item 6).
 //!
-//! `cargo run --release --example where_the_model_holds` prints one row per mass
-//! distribution (design N, arrangement A, 0.004 N·m on the crank shaft, 8 s from rest,
-//! steady window t ≥ 4 s): the share of time the foot pulls, the largest pull, the share
-//! of the pushing samples whose needed friction ratio is within μ (the definitions of
-//! `wooden_horse`'s `validity`), the steady crank and carriage speeds, and the critical
-//! slope (or that the machine does not start); then the designs that satisfy both
-//! conditions while walking.
+//! `cargo run --release --example where_the_model_holds` runs each case (design N,
+//! arrangement A, 0.004 N·m on the crank shaft): 3 s from rest to see whether the drive
+//! starts it, then its periodic orbit (the steady cycle, `Machine::periodic_orbit`), judged
+//! over one turn by the definitions of `wooden_horse`'s `validity`, and its critical slope.
+//! It prints the cases that walk (the share of the turn the foot pulls, the largest pull,
+//! the share of the pushing samples within μ, the crank and carriage speeds), the count of
+//! those that do not start, and then every case where the model holds, with the paper's
+//! other figures there: the critical slope and the downhill speed without torque 1° above
+//! it.
 
 // The same validity figures as `wooden_horse` reports (one definition for both).
 #[allow(dead_code)]
 #[path = "wooden_horse/studies.rs"]
 mod studies;
 
-use linkdyn::quadruped::calibrate::{
-    critical_slope, steady_crank_speed, steady_mean, CYCLE_SAMPLES,
-};
+use linkdyn::quadruped::calibrate::{critical_slope, CYCLE_SAMPLES};
 use linkdyn::quadruped::*;
 use linkdyn::Vec2;
 use rayon::prelude::*;
 use studies::{validity, Validity, MU};
 
-const SETTLE: f64 = 4.0;
-
-/// One mass distribution's run: its validity figures and speeds, or why it has none.
-struct Row {
+/// One case of the scan.
+#[derive(Debug, Clone, Copy)]
+struct Case {
+    /// Carriage mass, kg.
     mass: f64,
-    cg_x: f64,
-    /// None: the machine did not start (it stands still, so no steady walk to judge).
+    /// Its centre of gravity in the frame, m (y: height above the crank axis).
+    cg: Vec2,
+    /// Viscous bearing friction on the crank, N·m·s/rad.
+    friction: f64,
+}
+
+/// What a case does: its steady walk's validity and speeds (θ̇ rad/s, v m/s), or None when
+/// the drive does not start it; its critical slope, deg.
+struct Row {
     walk: Option<(Validity, f64, f64)>,
     critical_slope_deg: f64,
 }
 
-fn row(mass: f64, cg_x: f64) -> Result<Row, linkdyn::Error> {
+fn machine(case: Case) -> Result<Machine, linkdyn::Error> {
     let assumptions = MassAssumptions {
-        carriage_mass: mass,
-        carriage_cg: Vec2::new(cg_x, 0.0),
+        carriage_mass: case.mass,
+        carriage_cg: case.cg,
         ..Default::default()
     };
-    let machine = Machine::new(LegDimensions::design_n(), CrankArrangement::A, assumptions)?;
-    let walk = machine.walk(&WalkOptions {
-        duration: 8.0,
+    Machine::new(LegDimensions::design_n(), CrankArrangement::A, assumptions)
+}
+
+fn options(case: Case) -> WalkOptions {
+    WalkOptions {
+        bearing_friction: case.friction,
         ..Default::default()
+    }
+}
+
+fn row(case: Case) -> Result<Row, linkdyn::Error> {
+    let m = machine(case)?;
+    let critical_slope_deg = critical_slope(&m, CYCLE_SAMPLES)?.to_degrees();
+    let start = m.walk(&WalkOptions {
+        duration: 3.0,
+        ..options(case)
     })?;
-    let crank = steady_crank_speed(&walk, SETTLE).map(|w| -w);
-    let carriage = steady_mean(&walk, SETTLE, |s| s.carriage_velocity.x);
-    let walked = match (crank, carriage) {
-        (Some(w), Some(v)) if v > 0.05 => Some((validity(&walk, SETTLE), w, v)),
-        _ => None,
+    let last = start.samples.last().map_or(0.0, |s| s.omega);
+    let started = start.stalled.is_none() && start.samples.last().is_some_and(|s| s.theta < -6.3);
+    let walk = if started && last < 0.0 {
+        let orbit = m.periodic_orbit(&options(case), last, 1e-10)?;
+        let v = orbit.carriage_speed;
+        (v > 0.05).then(|| (validity(&orbit.walk, 0.0), -orbit.crank.mean_speed, v))
+    } else {
+        None
     };
     Ok(Row {
-        mass,
-        cg_x,
-        walk: walked,
-        critical_slope_deg: critical_slope(&machine, CYCLE_SAMPLES)?.to_degrees(),
+        walk,
+        critical_slope_deg,
     })
+}
+
+/// The downhill speed without torque at `slope_deg`, m/s (None: no steady walk there).
+fn downhill(case: Case, slope_deg: f64) -> Option<f64> {
+    let m = machine(case).ok()?;
+    let o = WalkOptions {
+        torque: 0.0,
+        slope: slope_deg.to_radians(),
+        ..options(case)
+    };
+    Some(m.periodic_orbit(&o, -20.0, 1e-10).ok()?.carriage_speed)
 }
 
 fn main() -> Result<(), linkdyn::Error> {
@@ -71,50 +103,80 @@ fn main() -> Result<(), linkdyn::Error> {
         -0.045,
         -0.03,
     ];
-    let cases: Vec<(f64, f64)> = masses
-        .iter()
-        .flat_map(|&m| cg_xs.iter().map(move |&x| (m, x)))
-        .collect();
-    let rows: Vec<_> = cases.par_iter().map(|&(m, x)| (m, x, row(m, x))).collect();
-    println!(
-        "{:>8} {:>9} {:>7} {:>9} {:>12} {:>9} {:>9} {:>9}",
-        "mass kg", "cg x mm", "pulls", "max pull", "push, ≤ μ", "θ̇ rad/s", "v m/s", "γc deg"
-    );
-    let mut holds = Vec::new();
-    for (m, x, r) in &rows {
-        let r = match r {
-            Ok(r) => r,
-            Err(e) => {
-                println!("{m:>8.4} {:>9.1}  no walk: {e}", 1e3 * x);
-                continue;
-            }
-        };
-        let (mass, cg) = (r.mass, 1e3 * r.cg_x);
-        match &r.walk {
-            None => println!(
-                "{mass:>8.4} {cg:>9.1} {:>51} {:>9.2}",
-                "does not start under 0.004 N·m", r.critical_slope_deg
-            ),
-            Some((v, w, speed)) => {
-                println!(
-                    "{mass:>8.4} {cg:>9.1} {:>6.1}% {:>8.2}N {:>11.1}% {w:>9.2} {speed:>9.3} {:>9.2}",
-                    100.0 * v.pull_fraction,
-                    v.largest_pull,
-                    100.0 * v.within_mu_fraction,
-                    r.critical_slope_deg
-                );
-                if v.pull_fraction == 0.0 && v.within_mu_fraction == 1.0 {
-                    holds.push((mass, cg));
+    let cg_ys = [0.0, -0.02, 0.02];
+    let frictions = [0.0, 2.5e-5, 5e-5, 1e-4];
+    let mut cases = Vec::new();
+    for &mass in &masses {
+        for &x in &cg_xs {
+            for &y in &cg_ys {
+                for &friction in &frictions {
+                    let cg = Vec2::new(x, y);
+                    cases.push(Case { mass, cg, friction });
                 }
             }
         }
     }
+    let rows: Vec<_> = cases.par_iter().map(|&c| (c, row(c))).collect();
     println!(
-        "walking designs whose foot pushes within μ = {MU} over the whole steady cycle: {}",
+        "{:>8} {:>8} {:>8} {:>10} {:>7} {:>9} {:>10} {:>9} {:>7} {:>7}",
+        "mass kg",
+        "cg x mm",
+        "cg y mm",
+        "c N·m·s",
+        "pulls",
+        "max pull",
+        "push ≤ μ",
+        "θ̇ rad/s",
+        "v m/s",
+        "γc deg"
+    );
+    let (mut holds, mut idle) = (Vec::new(), 0);
+    for (c, r) in &rows {
+        let r = match r {
+            Ok(r) => r,
+            Err(e) => {
+                println!("{c:?}: no walk: {e}");
+                continue;
+            }
+        };
+        let Some((v, w, speed)) = &r.walk else {
+            idle += 1;
+            continue;
+        };
+        println!(
+            "{:>8.4} {:>8.1} {:>8.1} {:>10.1e} {:>6.1}% {:>8.2}N {:>9.1}% {w:>9.2} {speed:>7.3} {:>7.2}",
+            c.mass,
+            1e3 * c.cg.x,
+            1e3 * c.cg.y,
+            c.friction,
+            100.0 * v.pull_fraction,
+            v.largest_pull,
+            100.0 * v.within_mu_fraction,
+            r.critical_slope_deg
+        );
+        if v.pull_fraction == 0.0 && v.within_mu_fraction == 1.0 {
+            holds.push((*c, *w, *speed, r.critical_slope_deg));
+        }
+    }
+    println!(
+        "cases that do not start under 0.004 N·m (or stall): {idle} of {}",
+        rows.len()
+    );
+    println!(
+        "walking cases whose foot pushes within μ = {MU} over the whole steady cycle: {}",
         holds.len()
     );
-    for (m, x) in holds {
-        println!("  {m} kg at {x:.1} mm");
+    for (c, w, v, g) in holds {
+        let down = downhill(c, g + 1.0).map_or("none".into(), |v| format!("{v:.3} m/s"));
+        println!(
+            "  {} kg, cg ({:.1}, {:.1}) mm, c = {:.1e} N·m·s/rad: {w:.2} rad/s, {v:.3} m/s, \
+             critical slope {g:.2}°, downhill without torque at {:.2}°: {down}",
+            c.mass,
+            1e3 * c.cg.x,
+            1e3 * c.cg.y,
+            c.friction,
+            g + 1.0
+        );
     }
     Ok(())
 }

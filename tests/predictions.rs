@@ -229,3 +229,72 @@ fn arrangements_a_and_b_walk_b_faster_and_c_stalls() {
         "C has no steady walk: {steady:?}"
     );
 }
+
+/// The documented alternative (issue 18, item 6): with `MassAssumptions::pushing_feet` and
+/// its bearing friction the support foot pushes over the whole steady turn — sampled every
+/// 0.2 ms here, five times as densely as the scan that found it — with |Fₜ/Fₙ| ≤ 0.8, and
+/// the figures are locked to what docs/results.md reports for it.
+#[test]
+fn the_pushing_feet_alternative_keeps_the_foot_on_the_ground() {
+    let m = Machine::new(
+        LegDimensions::design_n(),
+        CrankArrangement::A,
+        MassAssumptions::pushing_feet(),
+    )
+    .expect("design N builds");
+    let options = WalkOptions {
+        bearing_friction: PUSHING_FEET_BEARING_FRICTION,
+        output_interval: 2e-4,
+        ..options()
+    };
+    let o = m
+        .periodic_orbit(&options, -14.0, 1e-12)
+        .expect("a steady walk");
+    let worst_ratio = o
+        .walk
+        .samples
+        .iter()
+        .map(|s| {
+            assert!(
+                s.foot_force.y > 0.0,
+                "the foot pulls at t = {}: {:?}",
+                s.t,
+                s.foot_force
+            );
+            (s.foot_force.x / s.foot_force.y).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst_ratio <= 0.8, "needs |Ft/Fn| = {worst_ratio}");
+    within(
+        "crank speed (rad/s), pushing feet",
+        -o.crank.mean_speed,
+        14.14,
+        0.01,
+    );
+    within(
+        "carriage speed (m/s), pushing feet",
+        o.carriage_speed,
+        0.248,
+        0.01,
+    );
+    let gamma = critical_slope(&m, CYCLE_SAMPLES)
+        .expect("critical slope")
+        .to_degrees();
+    within("critical slope (deg), pushing feet", gamma, 6.87, 0.005);
+    // From rest the drive starts it (friction is nil at rest), slowly: it creeps through
+    // the first stance for about 1.5 s.
+    let start = m
+        .walk(&WalkOptions {
+            duration: 4.0,
+            output_interval: 1e-3,
+            ..options
+        })
+        .expect("walks");
+    let end = start.samples.last().expect("samples");
+    assert!(
+        start.stalled.is_none() && end.theta < -2.0 * std::f64::consts::TAU,
+        "from rest: {:?}, θ = {} rad after 4 s",
+        start.stalled,
+        end.theta
+    );
+}

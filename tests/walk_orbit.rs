@@ -180,3 +180,58 @@ fn the_multiplier_is_the_product_of_the_impacts_energy_ratios() {
         );
     }
 }
+
+/// Bearing friction: the walk books its work by quadrature and still closes its energy
+/// books; on the orbit the drive's work per turn is the impact loss plus the friction's
+/// ∫ c·θ̇² dt (θ̇ is the crank's rate relative to the frame), that integral taken here by
+/// the trapezoidal rule over the turn's samples; the walk on tables refuses friction; a
+/// negative coefficient is an error naming it.
+#[test]
+fn bearing_friction_slows_the_walk_and_its_books_close() {
+    let m = machine(CrankArrangement::A);
+    let c = 5e-5;
+    let with = WalkOptions {
+        bearing_friction: c,
+        output_interval: 1e-4,
+        ..options()
+    };
+    let free = m.periodic_orbit(&options(), -30.0, 1e-12).unwrap();
+    let orbit = m.periodic_orbit(&with, -30.0, 1e-12).unwrap();
+    assert!(orbit.crank.mean_speed > 0.9 * free.crank.mean_speed); // slower (θ̇ < 0)
+    assert!(orbit.crank.mean_speed < 0.0 && orbit.crank.is_stable());
+    let s = &orbit.walk.samples;
+    let mut friction = 0.0;
+    for w in s.windows(2) {
+        friction += 0.5 * c * (w[0].omega.powi(2) + w[1].omega.powi(2)) * (w[1].t - w[0].t);
+    }
+    // The last sample lies within 1e-4 s of the turn's end.
+    let tail =
+        c * s.last().unwrap().omega.powi(2) * (orbit.crank.period_time - s.last().unwrap().t);
+    let work = options().torque * TAU;
+    let booked = orbit.impact_loss + friction + tail;
+    assert!((booked - work).abs() < 2e-4 * work, "{booked} vs {work}");
+    let walk = m
+        .walk(&WalkOptions {
+            duration: 2.0,
+            ..with
+        })
+        .unwrap();
+    assert!(
+        walk.energy_balance_error < 1e-8,
+        "{}",
+        walk.energy_balance_error
+    );
+    let tables = linkdyn::quadruped::WalkTables::new(&m, &with, &Default::default());
+    assert!(matches!(
+        tables,
+        Err(linkdyn::Error::InvalidParameter { .. })
+    ));
+    let negative = m.walk(&WalkOptions {
+        bearing_friction: -1e-5,
+        ..options()
+    });
+    match negative {
+        Err(e) => assert!(e.to_string().contains("bearing friction"), "{e}"),
+        Ok(_) => panic!("a negative friction walks"),
+    }
+}

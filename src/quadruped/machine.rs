@@ -96,6 +96,10 @@ pub struct MassAssumptions {
     pub carriage_gyration_radius: f64,
 }
 
+/// Viscous friction in the crank bearing, N·m·s/rad, that goes with
+/// [`MassAssumptions::pushing_feet`].
+pub const PUSHING_FEET_BEARING_FRICTION: f64 = 1e-4;
+
 impl Default for MassAssumptions {
     fn default() -> Self {
         Self {
@@ -111,6 +115,23 @@ impl Default for MassAssumptions {
 }
 
 impl MassAssumptions {
+    /// The documented alternative to the calibrated masses: a carriage under which the
+    /// pinned-foot model holds, the support foot pushing on the ground over the whole
+    /// steady cycle with |Fₜ/Fₙ| ≤ 0.8, when the crank bearing has the viscous friction
+    /// [`PUSHING_FEET_BEARING_FRICTION`] ([`WalkOptions::bearing_friction`](super::WalkOptions::bearing_friction)):
+    /// 1 kg with its centre of gravity at (−90, −20) mm in the frame (30 mm ahead of the
+    /// wheel axle, 20 mm below the crank axis), the rest as [`Default`]. Found by
+    /// `examples/where_the_model_holds.rs`; it walks at about half the paper's crank speed
+    /// under its 0.004 N·m, and its critical slope is not the paper's 3° (docs/results.md,
+    /// "Where the model holds").
+    pub fn pushing_feet() -> Self {
+        Self {
+            carriage_mass: 1.0,
+            carriage_cg: Vec2::new(-0.09, -0.02),
+            ..Self::default()
+        }
+    }
+
     fn validate(&self) -> Result<()> {
         positive(
             || "mass assumptions: wood density".into(),

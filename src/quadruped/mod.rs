@@ -57,6 +57,7 @@ pub use gait::{kinematic_gait, Gait, GaitFigures, GaitSample, GaitSwitch};
 pub use geometry::{LegDimensions, LegPose, LegSide};
 pub use machine::{
     bodies, CrankArrangement, FramePose, Leg, Machine, MassAssumptions, SupportLinkage,
+    PUSHING_FEET_BEARING_FRICTION,
 };
 pub use orbit::{WalkOrbit, MAX_SETTLING_TURNS};
 pub use picture::WalkPicture;

@@ -3,8 +3,7 @@
 
 use crate::quadruped::{Machine, Walk, WalkOptions};
 use crate::simulate::{
-    phases_periodic_orbit, phases_settling_time, Bookkeeping, EventStorage, PeriodicOptions,
-    PeriodicOrbit, WorkBooking,
+    phases_periodic_orbit, phases_settling_time, PeriodicOptions, PeriodicOrbit,
 };
 use crate::{Error, Result};
 use std::f64::consts::TAU;
@@ -25,20 +24,11 @@ pub struct WalkOrbit {
     /// Mean carriage speed over the turn, advance / T, m/s.
     pub carriage_speed: f64,
     /// Kinetic energy lost at the turn's support changes, J: on the orbit it equals the
-    /// work of the drive and gravity over the turn.
+    /// work of the drive and gravity over the turn less the bearing friction's loss.
     pub impact_loss: f64,
     /// The walk over the turn from (θ₀, θ̇₀*), sampled every `output_interval` of the walk
     /// options, with its support changes.
     pub walk: Walk,
-}
-
-/// The driver's books of a walk: work booked exactly (drive and gravity both have a
-/// closed-form work), events streamed.
-fn books() -> Bookkeeping {
-    Bookkeeping {
-        work: WorkBooking::Exact,
-        events: EventStorage::Streamed,
-    }
 }
 
 impl Machine {
@@ -82,8 +72,12 @@ impl Machine {
             ..Default::default()
         };
         let run = super::walk::walk_run_options(options);
-        let crank =
-            phases_periodic_orbit(|| self.exact_walk(options, theta0), &run, books(), periodic)?;
+        let crank = phases_periodic_orbit(
+            || self.exact_walk(options, theta0),
+            &run,
+            super::walk::walk_books(options),
+            periodic,
+        )?;
         let walk = self.walk(&WalkOptions {
             omega0: crank.omega0,
             duration: crank.period_time,
@@ -135,7 +129,7 @@ impl Machine {
         phases_settling_time(
             || self.exact_walk(options, theta0),
             &super::walk::walk_run_options(options),
-            books(),
+            super::walk::walk_books(options),
             &orbit.crank,
             options.omega0,
             tolerance,

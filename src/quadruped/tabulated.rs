@@ -157,9 +157,11 @@ impl WalkTables {
     /// intervals the EOM tables settled on (the finest of the four).
     ///
     /// # Errors
-    /// Invalid options; the linkage's solve errors over the turn; the table errors of
-    /// [`TabulatedEom::new`] (among them a support linkage that is not periodic in θ).
+    /// Invalid options (among them a bearing friction: the tables take none); the
+    /// linkage's solve errors over the turn; the table errors of [`TabulatedEom::new`]
+    /// (among them a support linkage that is not periodic in θ).
     pub fn new(machine: &Machine, options: &WalkOptions, table: &TableOptions) -> Result<Self> {
+        without_friction(options)?;
         let periodic = TableOptions {
             extent: Extent::Periodic,
             ..*table
@@ -385,11 +387,24 @@ impl WalkTables {
     }
 }
 
+/// Refuses a bearing friction: the walk on tables has no speed-dependent loads.
+fn without_friction(options: &WalkOptions) -> Result<()> {
+    if options.bearing_friction == 0.0 {
+        return Ok(());
+    }
+    Err(Error::InvalidParameter {
+        item: "walk on tables: bearing friction (N·m·s/rad)".into(),
+        value: options.bearing_friction,
+        reason: "the tables take no bearing friction; walk with Machine::walk",
+    })
+}
+
 /// The loads of [`Machine::eom`] for `options` (the drive torque in the forward sense on
 /// its shaft against the frame, then gravity), without a linkage: the tables hold none, so
 /// they are `Sync` and one build can serve walks on every core. [`TabulatedEom::check_loads`]
 /// holds them to the loads the tables were built with.
 fn run_loads(options: &WalkOptions) -> Result<Vec<Box<dyn Load>>> {
+    without_friction(options)?;
     let (on, reaction) = match options.drive {
         Drive::CrankShaft => (bodies::CRANK, bodies::FRAME),
         Drive::WheelShaft => (bodies::WHEEL, bodies::FRAME),

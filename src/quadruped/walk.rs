@@ -1,7 +1,7 @@
 //! Walking dynamics: the generalised EOM of the machine under its current support foot,
 //! touch-down events located by the integrator, and an impact law at each switch.
 
-use crate::eom::{cross_inertia, GeneralisedEom, Gravity, Torque, TorqueLaw};
+use crate::eom::{cross_inertia, GeneralisedEom, Gravity, Torque, TorqueLaw, TorsionSpringDamper};
 use crate::error::{finite, non_negative};
 use crate::integrate::{AdamsOptions, Direction, Dopri5Options, State};
 use crate::kinematics::{Configuration, PointKinematics};
@@ -57,6 +57,11 @@ pub struct WalkOptions {
     pub rtol: f64,
     /// The integrator. Default DOPRI5.
     pub integrator: WalkIntegrator,
+    /// Viscous friction in the crank bearing c, N·m·s/rad: a torque −c·(θ̇_crank − θ̇_frame)
+    /// on the crank and its reaction on the frame, finite and ≥ 0. Default 0. With c > 0
+    /// the run books the work by quadrature (the friction has no closed-form work); the
+    /// walk on tables takes none.
+    pub bearing_friction: f64,
     /// Most integrator steps (accepted and rejected) before [`Error::TooManySteps`].
     /// Default 1 000 000, about 30 min of walking at the default rtol; raise it for longer
     /// streamed walks ([`Machine::walk_with`]).
@@ -77,6 +82,7 @@ impl Default for WalkOptions {
             omega0: 0.0,
             rtol: 1e-9,
             integrator: WalkIntegrator::Dopri5,
+            bearing_friction: 0.0,
             max_steps: 1_000_000,
         }
     }
@@ -483,10 +489,12 @@ impl Machine {
     }
 
     /// The generalised EOM of the machine on support linkage `linkage` with the drive and
-    /// gravity of `options`.
+    /// gravity of `options` (loads 0 and 1), and the bearing friction when there is one
+    /// (load 2, a [`TorsionSpringDamper`] of stiffness 0 between frame and crank).
     ///
     /// # Errors
-    /// Invalid options (non-finite torque or slope, negative gravity).
+    /// Invalid options (non-finite torque or slope, negative gravity, bearing friction not
+    /// finite and ≥ 0).
     pub fn eom(
         &self,
         linkage: PlanarLinkage,
@@ -497,13 +505,27 @@ impl Machine {
             Drive::CrankShaft => (bodies::CRANK, bodies::FRAME),
             Drive::WheelShaft => (bodies::WHEEL, bodies::FRAME),
         };
-        GeneralisedEom::new(linkage, self.masses())?
+        non_negative(
+            || "walk: bearing friction (N·m·s/rad)".into(),
+            options.bearing_friction,
+        )?;
+        let eom = GeneralisedEom::new(linkage, self.masses())?
             .with_load(Torque::new(
                 on,
                 reaction,
                 TorqueLaw::Constant(-options.torque),
             )?)?
-            .with_load(Gravity::on_slope(options.gravity, options.slope)?)
+            .with_load(Gravity::on_slope(options.gravity, options.slope)?)?;
+        if options.bearing_friction == 0.0 {
+            return Ok(eom);
+        }
+        eom.with_load(TorsionSpringDamper {
+            a: bodies::FRAME,
+            b: bodies::CRANK,
+            stiffness: 0.0,
+            rest_angle: 0.0,
+            damping: options.bearing_friction,
+        })
     }
 
     /// Walks the machine from rest (or the given initial rate) and returns the samples,
@@ -631,10 +653,7 @@ impl Machine {
         let run = run_phases(
             &mut model,
             &walk_run_options(options),
-            Bookkeeping {
-                work: WorkBooking::Exact,
-                events: EventStorage::Streamed,
-            },
+            walk_books(options),
             InitialState::new(options.theta0, options.omega0),
             records,
         )
@@ -646,6 +665,19 @@ impl Machine {
         summary.steps = run.stats.accepted;
         summary.stalled = model.stalled;
         Ok(summary)
+    }
+}
+
+/// The driver's books of a walk: the work booked exactly (drive and gravity have a
+/// closed-form work) unless there is bearing friction, by quadrature then; events streamed.
+pub(super) fn walk_books(options: &WalkOptions) -> Bookkeeping {
+    Bookkeeping {
+        work: if options.bearing_friction == 0.0 {
+            WorkBooking::Exact
+        } else {
+            WorkBooking::Quadrature
+        },
+        events: EventStorage::Streamed,
     }
 }
 
