@@ -241,7 +241,7 @@ impl<F: FnMut(f64, bool) -> Result<Pass>> Search<F> {
 
     /// The fixed point θ̇₀* from the options' guess, its pass and the Newton iterations
     /// taken; an unstable orbit is refused as `options.on_unstable` says.
-    pub(super) fn fixed_point(&mut self, options: &PeriodicOptions) -> Result<(f64, Pass, usize)> {
+    pub(super) fn fixed_point(&mut self, options: &PeriodicOptions) -> Result<FixedPoint> {
         let (mut omega, mut pass) = self.start(options.omega_guess)?;
         let mut iterations = 0;
         loop {
@@ -270,7 +270,59 @@ impl<F: FnMut(f64, bool) -> Result<Pass>> Search<F> {
                 multiplier: pass.slope,
             });
         }
-        Ok((omega, pass, iterations))
+        Ok(FixedPoint {
+            omega,
+            pass,
+            iterations,
+            multiplier: pass.slope,
+            range: pass.range,
+        })
+    }
+}
+
+/// What a search found: θ̇₀*, its pass, the iterations; the multiplier and the range of θ̇
+/// so far (the pass's, until the caller knows better).
+pub(super) struct FixedPoint {
+    pub(super) omega: f64,
+    pub(super) pass: Pass,
+    pub(super) iterations: usize,
+    pub(super) multiplier: f64,
+    pub(super) range: (f64, f64),
+}
+
+impl FixedPoint {
+    /// The orbit through θ₀ over `period` with the period's samples and events (their
+    /// rates widen the range of θ̇), after `maps` return maps.
+    pub(super) fn into_orbit(
+        self,
+        theta0: f64,
+        period: f64,
+        maps: usize,
+        samples: Vec<Sample>,
+        events: Vec<EventHit>,
+    ) -> PeriodicOrbit {
+        let (lo, hi) = samples
+            .iter()
+            .map(|s| s.omega)
+            .chain(events.iter().flat_map(|e| [e.before[1], e.after[1]]))
+            .fold(self.range, |(lo, hi), w| (lo.min(w), hi.max(w)));
+        let mean_speed = period / self.pass.time;
+        PeriodicOrbit {
+            theta0,
+            period,
+            omega0: self.omega,
+            period_time: self.pass.time,
+            mean_speed,
+            omega_min: lo,
+            omega_max: hi,
+            fluctuation: (hi - lo) / mean_speed.abs(),
+            multiplier: self.multiplier,
+            iterations: self.iterations,
+            return_maps: maps,
+            residual: (self.pass.omega1 - self.omega).abs(),
+            samples,
+            events,
+        }
     }
 }
 

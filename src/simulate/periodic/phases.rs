@@ -222,37 +222,18 @@ where
         maps: 0,
         map: |omega0, _| map.pass(omega0),
     };
-    let (omega, pass, iterations) = search.fixed_point(&periodic)?;
+    let mut found = search.fixed_point(&periodic)?;
     let maps = search.maps * 2 + 3;
-    let limit = STALL_TIME_FACTOR * pass.time;
+    let (omega, time) = (found.omega, found.pass.time);
+    let limit = STALL_TIME_FACTOR * time;
     let h = RETURN_MAP_DIFFERENCE_STEP * omega;
     let up = map.run(omega + h, limit, None)?.omega1;
     let down = map.run(omega - h, limit, None)?.omega1;
-    let interval = options.output_interval.min(pass.time / 256.0);
-    let orbit = map.run(omega, 2.0 * pass.time, Some(interval))?;
-    let (lo, hi) = orbit
-        .samples
-        .iter()
-        .map(|s| s.omega)
-        .chain(orbit.events.iter().flat_map(|e| [e.before[1], e.after[1]]))
-        .fold((omega, omega), |(lo, hi), w| (lo.min(w), hi.max(w)));
-    let mean_speed = period / pass.time;
-    Ok(PeriodicOrbit {
-        theta0,
-        period,
-        omega0: omega,
-        period_time: pass.time,
-        mean_speed,
-        omega_min: lo,
-        omega_max: hi,
-        fluctuation: (hi - lo) / mean_speed.abs(),
-        multiplier: (up - down) / (2.0 * h),
-        iterations,
-        return_maps: maps,
-        residual: (pass.omega1 - omega).abs(),
-        samples: orbit.samples,
-        events: orbit.events,
-    })
+    found.multiplier = (up - down) / (2.0 * h);
+    found.range = (omega, omega);
+    let interval = options.output_interval.min(time / 256.0);
+    let orbit = map.run(omega, 2.0 * time, Some(interval))?;
+    Ok(found.into_orbit(theta0, period, maps, orbit.samples, orbit.events))
 }
 
 /// The time a run in phases from θ₀ at rate `omega_start` (0: from rest) takes to come

@@ -224,29 +224,10 @@ impl<L: Linkage> Simulation<'_, L> {
             maps: 0,
             map: |omega0, extrema| self.return_map(theta0, period, omega0, extrema),
         };
-        let (omega, pass, iterations) = search.fixed_point(&options)?;
-        let last = search.eval(omega, true)?;
-        let (samples, events) = self.orbit_samples(theta0, period, omega, pass.time)?;
-        let (lo, hi) = samples
-            .iter()
-            .fold(last.range, |(lo, hi), s| (lo.min(s.omega), hi.max(s.omega)));
-        let mean_speed = period / pass.time;
-        Ok(PeriodicOrbit {
-            theta0,
-            period,
-            omega0: omega,
-            period_time: pass.time,
-            mean_speed,
-            omega_min: lo,
-            omega_max: hi,
-            fluctuation: (hi - lo) / mean_speed.abs(),
-            multiplier: pass.slope,
-            iterations,
-            return_maps: search.maps,
-            residual: (pass.omega1 - omega).abs(),
-            samples,
-            events,
-        })
+        let mut found = search.fixed_point(&options)?;
+        found.range = search.eval(found.omega, true)?.range;
+        let (samples, events) = self.orbit_samples(theta0, period, found.omega, found.pass.time)?;
+        Ok(found.into_orbit(theta0, period, search.maps, samples, events))
     }
 
     /// The time a run from `initial` takes to come, and stay, within `tolerance` of the
