@@ -123,8 +123,10 @@ pub enum Error {
     /// A solve failed because the input lies beyond the interval in which the assembly
     /// it continued from exists
     /// ([`PlanarLinkage::input_range`](crate::PlanarLinkage::input_range)); produced by
+    /// [`PlanarLinkage`](crate::PlanarLinkage)'s [`solve`](crate::Linkage::solve) for a
+    /// loop that does not close there (`source` is then [`Error::ClosureFailed`]), and by
     /// [`PlanarLinkage::solve_in_range`](crate::PlanarLinkage::solve_in_range) and
-    /// [`PlanarLinkage::name_limit`](crate::PlanarLinkage::name_limit).
+    /// [`PlanarLinkage::name_limit`](crate::PlanarLinkage::name_limit) for any failure.
     #[error("θ = {theta} is beyond the input range of this assembly (nearest limit θ = {limit}): {source}")]
     OutOfRange {
         /// The input asked for (rad, or m for a slider input).

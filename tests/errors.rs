@@ -3,7 +3,8 @@
 
 use linkdyn::walking::jansen;
 use linkdyn::{
-    reference, Assembly, BodyId, Error, FourBar, Linkage, PlanarBuilder, SliderCrank, Vec2,
+    reference, Assembly, BodyId, Error, FourBar, InputRange, Linkage, PlanarBuilder, SliderCrank,
+    Vec2,
 };
 use std::f64::consts::PI;
 
@@ -261,14 +262,18 @@ fn generic_four_bar_driven_past_its_range_fails_to_close_or_reports_the_dead_poi
     // Non-Grashof (2, 3, 4, 6) driven from θ = 1.5 towards θ = 0, below its lower limit.
     let (pl, fb) = reference::four_bar(2.0, 3.0, 4.0, 6.0, Assembly::Open, 1.5).unwrap();
     let r = pl.solve_new(0.0);
-    assert!(
-        matches!(
-            r,
-            Err(Error::ClosureFailed { .. }) | Err(Error::Singular { .. })
-        ),
-        "{r:?} (range {:?})",
-        fb.input_range()
-    );
+    let InputRange::Limited { min_abs, .. } = fb.input_range() else {
+        panic!("limited")
+    };
+    // A closure failure beyond the limit names it (issue 14, item 5).
+    let named = match &r {
+        Err(Error::OutOfRange { limit, source, .. }) => {
+            matches!(**source, Error::ClosureFailed { .. }) && (limit - min_abs).abs() < 1e-12
+        }
+        Err(Error::Singular { .. }) => true,
+        _ => false,
+    };
+    assert!(named, "{r:?} (range {:?})", fb.input_range());
 }
 
 #[test]
@@ -365,7 +370,11 @@ fn closure_failure_names_the_joints_of_its_loop() {
     // A double rocker driven past its limit on the dyad path names the dyad's joints.
     let pl = build(0.14).unwrap();
     let err = pl.solve_new(std::f64::consts::PI).unwrap_err();
-    match &err {
+    let cause = match &err {
+        Error::OutOfRange { source, .. } => &**source,
+        e => e,
+    };
+    match cause {
         Error::ClosureFailed { joints, .. } => {
             let mut idx: Vec<usize> = joints.iter().map(|j| j.index).collect();
             idx.sort_unstable();

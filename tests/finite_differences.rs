@@ -144,12 +144,15 @@ fn non_grashof_crank_past_its_limit_is_a_typed_error() {
             b.h_prime
         );
     }
+    // Past the limit the closure failure names it (issue 14, item 5).
     let past = pl.solve_new(-2.543_980_658_543_138_6);
-    assert!(
-        matches!(
-            past,
-            Err(linkdyn::Error::ClosureFailed { .. } | linkdyn::Error::Singular { .. })
-        ),
-        "{past:?}"
-    );
+    let named = match &past {
+        Err(linkdyn::Error::OutOfRange { limit, source, .. }) => {
+            matches!(**source, linkdyn::Error::ClosureFailed { .. })
+                && (limit + max_abs).abs() < 1e-12
+        }
+        Err(linkdyn::Error::Singular { .. }) => true,
+        _ => false,
+    };
+    assert!(named, "{past:?}");
 }

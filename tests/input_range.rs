@@ -355,8 +355,20 @@ impl Watt {
             if let Err(e) = pl.solve_new(limit - outward * 1e-9) {
                 return Err(format!("inside {limit}: {e}"));
             }
+            // Beyond the limit the closure failure names it (issue 14, item 5).
             let r = pl.solve_new(limit + outward * 1e-9);
-            if !matches!(r, Err(Error::ClosureFailed { .. } | Error::Singular { .. })) {
+            let named = match &r {
+                Err(Error::OutOfRange {
+                    limit: named,
+                    source,
+                    ..
+                }) => {
+                    matches!(**source, Error::ClosureFailed { .. }) && (named - limit).abs() < 1e-12
+                }
+                Err(Error::Singular { .. }) => true,
+                _ => false,
+            };
+            if !named {
                 return Err(format!("outside {limit}: {r:?}"));
             }
         }
@@ -481,4 +493,98 @@ proptest! {
         let checked = check_four_bar(&pl, &fb, theta0);
         prop_assert!(checked.is_ok(), "{:?}", checked);
     }
+}
+
+/// A crank-rocker driven at its rocker (a non-Grashof-crank input: the rocker swings
+/// between two dead points), built with the generic solver, with bars of 0.1 to 0.3 kg
+/// and a constant torque of 0.01 N·m on the rocker.
+fn rocker_driven() -> (linkdyn::GeneralisedEom<PlanarLinkage>, f64) {
+    use linkdyn::{GeneralisedEom, MassProperties, Torque, TorqueLaw};
+    let r = [0.10, 0.03, 0.09, 0.07];
+    let closed = FourBar::new(r[0], r[1], r[2], r[3], Assembly::Open).unwrap();
+    let c0 = closed.solve_new(0.5).unwrap();
+    let mut b = PlanarBuilder::new();
+    let crank = b.body("crank", 0.5);
+    let coupler = b.body("coupler", c0.body(2).angle);
+    let rocker = b.body("rocker", c0.body(3).angle);
+    let g = BodyId::GROUND;
+    b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+    b.revolute(crank, Vec2::new(r[1], 0.0), coupler, Vec2::zeros());
+    b.revolute(coupler, Vec2::new(r[2], 0.0), rocker, Vec2::new(r[3], 0.0));
+    let d = b.revolute(g, Vec2::new(r[0], 0.0), rocker, Vec2::zeros());
+    b.input(d, c0.body(3).angle);
+    let bar =
+        |m: f64, l: f64| MassProperties::uniform_bar(m, Vec2::zeros(), Vec2::new(l, 0.0)).unwrap();
+    let masses = vec![
+        MassProperties::massless(),
+        bar(0.1, r[1]),
+        bar(0.3, r[2]),
+        bar(0.2, r[3]),
+    ];
+    let eom = GeneralisedEom::new(b.build().unwrap(), masses)
+        .unwrap()
+        .with_load(Torque::new(3, 0, TorqueLaw::Constant(0.01)).unwrap())
+        .unwrap();
+    (eom, c0.body(3).angle)
+}
+
+/// A plain solve beyond the limit (issue 14, item 5): a run whose integrator steps the
+/// rocker past its dead point names the limit of the assembly it was on, as
+/// `input_range` finds it, with the closure failure under it.
+#[test]
+fn a_run_past_a_rockers_limit_names_the_limit() {
+    use linkdyn::integrate::Rk4Options;
+    use linkdyn::simulate::{InitialState, Method, Simulation, SimulationOptions};
+    let (eom, theta0) = rocker_driven();
+    let InputInterval::Limited { min, max } = eom.linkage().input_range(theta0).unwrap() else {
+        panic!("limited")
+    };
+    let options = SimulationOptions {
+        duration: 5.0,
+        output_interval: 1e-2,
+        method: Method::Rk4(Rk4Options {
+            step: 2e-2,
+            ..Default::default()
+        }),
+    };
+    let failure = Simulation::new(&eom, options)
+        .unwrap()
+        .run(InitialState::at_rest(theta0))
+        .unwrap_err();
+    let Error::OutOfRange {
+        theta,
+        limit,
+        source,
+    } = failure.error.root()
+    else {
+        panic!("expected the limit named, got {failure}")
+    };
+    // The torque drives the rocker up, towards its upper limit.
+    assert!(*theta > max, "{failure}");
+    assert!(
+        (limit - max).abs() < 1e-9,
+        "{limit} against {max} (min {min})"
+    );
+    assert!(matches!(**source, Error::ClosureFailed { .. }), "{source}");
+    assert!(
+        failure.error.to_string().contains("nearest limit θ = "),
+        "{failure}"
+    );
+    // The same solve, outside a run: the configuration keeps the last pose it solved on
+    // the way, a continuation step between θ0 and the limit.
+    let pl = eom.linkage();
+    let mut cfg = pl.solve_new(theta0).unwrap();
+    let e = pl.solve(max + 0.05, &mut cfg).unwrap_err();
+    let Error::OutOfRange { limit, .. } = e else {
+        panic!("{e}")
+    };
+    assert!((limit - max).abs() < 1e-9, "{e}");
+    assert!(
+        theta0 <= cfg.theta() && cfg.theta() <= max,
+        "{}",
+        cfg.theta()
+    );
+    assert!(pl.residual(&cfg) < 1e-12);
+    // Inside the interval nothing changes.
+    pl.solve(0.5 * (min + max), &mut cfg).unwrap();
 }

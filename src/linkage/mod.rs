@@ -64,7 +64,9 @@ pub trait Linkage {
     /// reference assembly.
     ///
     /// # Errors
-    /// [`Error::ClosureFailed`](crate::Error::ClosureFailed) when the loops cannot close,
+    /// [`Error::ClosureFailed`](crate::Error::ClosureFailed) when the loops cannot close
+    /// (an implementor that knows its input range, [`PlanarLinkage`], reports one beyond
+    /// it as [`Error::OutOfRange`](crate::Error::OutOfRange) with the nearest limit),
     /// [`Error::Singular`](crate::Error::Singular) at a dead point,
     /// [`Error::BranchJump`](crate::Error::BranchJump) when continuity is lost,
     /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a non-finite θ.

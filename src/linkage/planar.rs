@@ -706,6 +706,8 @@ impl PlanarLinkage {
                     joints: Vec::new(),
                 }),
                 Err(e) => {
+                    // Newton started from the prediction: give back the last solution.
+                    cfg.clone_from(&prev);
                     s.prev = Some(prev);
                     return Err(e);
                 }
@@ -844,20 +846,10 @@ fn inf_norm(v: &[f64]) -> f64 {
     })
 }
 
-impl Linkage for PlanarLinkage {
-    fn body_count(&self) -> usize {
-        self.names.len()
-    }
-
-    fn body_name(&self, index: usize) -> &str {
-        &self.names[index]
-    }
-
-    fn coordinate_count(&self) -> usize {
-        self.n_q
-    }
-
-    fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
+impl PlanarLinkage {
+    /// [`Linkage::solve`] without naming the limit of an input range: the march of
+    /// [`Self::input_range_of`] solves through it.
+    pub(super) fn solve_unnamed(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         if theta * 0.0 != 0.0 {
             finite(|| "input θ".into(), theta)?;
         }
@@ -881,6 +873,33 @@ impl Linkage for PlanarLinkage {
             config.set_solver(self.id);
         }
         r
+    }
+}
+
+impl Linkage for PlanarLinkage {
+    fn body_count(&self) -> usize {
+        self.names.len()
+    }
+
+    fn body_name(&self, index: usize) -> &str {
+        &self.names[index]
+    }
+
+    fn coordinate_count(&self) -> usize {
+        self.n_q
+    }
+
+    /// Beyond the interval of the assembly `config` held (or of the reference assembly,
+    /// for an unsolved `config`), a loop that does not close is reported as
+    /// [`Error::OutOfRange`] with the nearest limit of that interval
+    /// ([`PlanarLinkage::input_range_of`]) and the closure failure as its source; the limit
+    /// is searched for only when a solve has failed. On any failure `config` keeps the
+    /// last pose solved on the way (the one it held, or a continuation step towards θ).
+    fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
+        self.solve_unnamed(theta, config).map_err(|e| match e {
+            Error::ClosureFailed { .. } => self.name_limit(theta, config, e),
+            e => e,
+        })
     }
 
     fn joints(&self) -> Vec<JointView> {

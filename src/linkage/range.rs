@@ -298,7 +298,7 @@ impl PlanarLinkage {
         // Re-solve in place: a configuration of another solver, or one solved with other
         // options, gets this linkage's solution (and coefficients) at its θ.
         let mut start = config.clone();
-        self.solve(config.theta(), &mut start)?;
+        self.solve_unnamed(config.theta(), &mut start)?;
         if self.slider_input() {
             let span = SLIDER_SPAN * self.length_scale();
             let up = self.march(&start, 1.0, span)?;
@@ -319,9 +319,11 @@ impl PlanarLinkage {
     /// Solves at θ as [`solve`](Linkage::solve) does, and when that fails with θ beyond
     /// the interval of the assembly `config` held, says so: [`Error::OutOfRange`] with
     /// the nearest limit ([`input_range_of`](Self::input_range_of)) and the solver's
-    /// error. A failure inside the interval (a Newton continuation that gives up within
-    /// about 1e-7 of a fold, see [`input_range`](Self::input_range)) is returned as the
-    /// solver gave it.
+    /// error, whatever that error is ([`solve`](Linkage::solve) itself restates only a
+    /// closure failure, [`Error::ClosureFailed`]); on failure `config` is given back as it
+    /// was, not at the last continuation step. A failure inside the interval (a Newton
+    /// continuation that gives up within about 1e-7 of a fold, see
+    /// [`input_range`](Self::input_range)) is returned as the solver gave it.
     ///
     /// Cost: a clone of `config` per call; on failure, the search of
     /// [`input_range_of`](Self::input_range_of).
@@ -342,7 +344,7 @@ impl PlanarLinkage {
     /// ```
     pub fn solve_in_range(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         let before = config.clone();
-        match self.solve(theta, config) {
+        match self.solve_unnamed(theta, config) {
             Ok(()) => Ok(()),
             Err(e) => {
                 // The failed march may have left `config` part-way; restore its assembly.
@@ -452,7 +454,7 @@ impl PlanarLinkage {
     /// and stayed on the branch ([`Self::continuous`]).
     fn step(&self, from: &Configuration, target: f64, trial: &mut Configuration) -> Result<bool> {
         trial.clone_from(from);
-        match self.solve(target, trial) {
+        match self.solve_unnamed(target, trial) {
             Ok(()) => Ok(self.continuous(from, trial)),
             Err(
                 Error::ClosureFailed { .. }
