@@ -30,6 +30,23 @@ pub enum Error {
         /// Where the index was used.
         item: String,
     },
+    /// A configuration (or an id) that belongs to one linkage was passed to another: a
+    /// [`Configuration`](crate::Configuration) made or solved by one
+    /// [`PlanarLinkage`](crate::PlanarLinkage) build, given to another's
+    /// [`solve`](crate::Linkage::solve). Both are named by their
+    /// [`PlanarLinkage::identity`](crate::PlanarLinkage::identity) (clones of a linkage
+    /// share it); a new configuration of the linkage
+    /// ([`Linkage::configuration`](crate::Linkage::configuration),
+    /// [`solve_new`](crate::Linkage::solve_new)) is the way to solve it there.
+    #[error("{item} belongs to linkage {owner}, not to linkage {linkage} it was passed to")]
+    OtherLinkage {
+        /// What was passed, and to what (`"PlanarLinkage::solve: configuration"`).
+        item: String,
+        /// Identity of the linkage it belongs to.
+        owner: u64,
+        /// Identity of the linkage it was passed to.
+        linkage: u64,
+    },
     /// The topology has the wrong mobility: a single-DOF solver needs F = 1.
     #[error("mobility F = {mobility} (Grübler–Kutzbach: 3(N−1) − 2J₁ − J₂ with N = {links}, J₁ = {lower_pairs}, J₂ = {higher_pairs}); a single-input linkage needs F = 1")]
     Mobility {

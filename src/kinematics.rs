@@ -91,8 +91,11 @@ impl BodyKinematics {
 ///
 /// It is also the solver's memory: solving again from it starts at its q, which keeps the
 /// assembly branch continuous. Create one with [`Linkage::configuration`](crate::Linkage::configuration)
-/// and reuse it; solving into it does not allocate.
-#[derive(Debug, PartialEq)]
+/// and reuse it; solving into it does not allocate. It belongs to the linkage that made or
+/// first solved it ([`Self::owner`]): a [`PlanarLinkage`](crate::PlanarLinkage) refuses one
+/// of another build ([`Error::OtherLinkage`](crate::Error::OtherLinkage)); reading two
+/// linkages' configurations together is fine.
+#[derive(Debug)]
 pub struct Configuration {
     theta: f64,
     solved: bool,
@@ -108,6 +111,9 @@ pub struct Configuration {
     branch_sign: f64,
     /// Identity of the linkage that solved it (0: none known).
     solver: u64,
+    /// Identity of the linkage build it belongs to (0: none yet): stamped by the
+    /// linkage's `configuration()` or its first solve, kept by clones.
+    owner: u64,
     /// Per closed-form dyad of the solver's plan: assembly mode and margin (see
     /// [`DyadState`]); empty when the solver has none.
     dyads: Vec<DyadState>,
@@ -172,6 +178,38 @@ pub(crate) struct DyadState {
     pub(crate) crossing: Option<f64>,
 }
 
+/// Equal when every field but the owner is: the same pose solved by two builds of one
+/// mechanism compares equal.
+impl PartialEq for Configuration {
+    fn eq(&self, other: &Self) -> bool {
+        let Configuration {
+            theta,
+            solved,
+            bodies,
+            q,
+            q_h,
+            q_h_prime,
+            rotations,
+            rotations_valid,
+            branch_sign,
+            solver,
+            owner: _,
+            dyads,
+        } = self;
+        *theta == other.theta
+            && *solved == other.solved
+            && *bodies == other.bodies
+            && *q == other.q
+            && *q_h == other.q_h
+            && *q_h_prime == other.q_h_prime
+            && *rotations == other.rotations
+            && *rotations_valid == other.rotations_valid
+            && *branch_sign == other.branch_sign
+            && *solver == other.solver
+            && *dyads == other.dyads
+    }
+}
+
 impl Clone for Configuration {
     fn clone(&self) -> Self {
         Self {
@@ -185,6 +223,7 @@ impl Clone for Configuration {
             rotations_valid: self.rotations_valid,
             branch_sign: self.branch_sign,
             solver: self.solver,
+            owner: self.owner,
             dyads: self.dyads.clone(),
         }
     }
@@ -202,6 +241,7 @@ impl Clone for Configuration {
         self.rotations_valid = source.rotations_valid;
         self.branch_sign = source.branch_sign;
         self.solver = source.solver;
+        self.owner = source.owner;
         self.dyads.clone_from(&source.dyads);
     }
 }
@@ -220,6 +260,7 @@ impl Configuration {
             rotations_valid: false,
             branch_sign: 0.0,
             solver: 0,
+            owner: 0,
             dyads: Vec::new(),
         }
     }
@@ -234,17 +275,21 @@ impl Configuration {
         self.solved
     }
 
-    /// Kinematics of body `index` (0 is the ground).
+    /// Kinematics of body `index` (0 is the ground): a [`BodyId`](crate::BodyId) from the
+    /// builder, or a plain index.
     ///
     /// # Panics
     /// If `index` is not a body of the linkage (a caller's bug; use [`Self::try_body`] for
     /// indices that come from user data).
-    pub fn body(&self, index: usize) -> &BodyKinematics {
-        &self.bodies[index]
+    #[inline]
+    pub fn body(&self, index: impl Into<crate::BodyId>) -> &BodyKinematics {
+        &self.bodies[index.into().0]
     }
 
-    /// Kinematics of body `index`, or an [`Error::UnknownIndex`](crate::Error::UnknownIndex).
-    pub fn try_body(&self, index: usize) -> crate::Result<&BodyKinematics> {
+    /// Kinematics of body `index` (a [`BodyId`](crate::BodyId) or a plain index), or an
+    /// [`Error::UnknownIndex`](crate::Error::UnknownIndex).
+    pub fn try_body(&self, index: impl Into<crate::BodyId>) -> crate::Result<&BodyKinematics> {
+        let index = index.into().0;
         self.bodies
             .get(index)
             .ok_or_else(|| crate::Error::UnknownIndex {
@@ -260,12 +305,14 @@ impl Configuration {
         &self.bodies
     }
 
-    /// Kinematics of the point `local` (m, body frame) of body `index`.
+    /// Kinematics of the point `local` (m, body frame) of body `index` (a
+    /// [`BodyId`](crate::BodyId) or a plain index).
     ///
     /// # Panics
     /// If `index` is out of range (see [`Self::try_body`]).
     #[inline]
-    pub fn point(&self, index: usize, local: Vec2) -> PointKinematics {
+    pub fn point(&self, index: impl Into<crate::BodyId>, local: Vec2) -> PointKinematics {
+        let index = index.into().0;
         let b = &self.bodies[index];
         if self.rotations_valid {
             b.point_rotated(self.rotations[index], local)
@@ -387,6 +434,19 @@ impl Configuration {
 
     pub(crate) fn set_solver(&mut self, id: u64) {
         self.solver = id;
+    }
+
+    /// Identity of the linkage build this configuration belongs to
+    /// ([`PlanarLinkage::identity`](crate::PlanarLinkage::identity)): the one whose
+    /// [`configuration`](crate::Linkage::configuration) made it or that first solved it;
+    /// `None` for one made by [`Configuration::new`] and not yet solved by a linkage
+    /// that stamps its configurations.
+    pub fn owner(&self) -> Option<u64> {
+        (self.owner != 0).then_some(self.owner)
+    }
+
+    pub(crate) fn set_owner(&mut self, id: u64) {
+        self.owner = id;
     }
 
     pub(crate) fn set_branch_sign(&mut self, sign: f64) {

@@ -216,14 +216,20 @@ fn four_bar_pushing_a_rolling_wheel_dyad_path_equals_newton() {
     );
 }
 
-/// A configuration is returned as is only to the linkage that solved it at that θ: one
-/// solved by another mechanism of the same size is solved again.
+/// A configuration is returned as is only to the linkage that solved it at that θ; one
+/// solved by another mechanism of the same size is refused (issue 14, item 6), and that
+/// mechanism's own configuration gets its own solution.
 #[test]
 fn solve_at_the_same_theta_reuses_only_its_own_solution() {
     let (a, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0).unwrap();
     let (b, fb) = reference::four_bar(0.11, 0.03, 0.09, 0.08, Assembly::Open, 0.0).unwrap();
-    let mut cfg = a.solve_new(0.5).unwrap();
-    b.solve(0.5, &mut cfg).unwrap();
+    let mut theirs = a.solve_new(0.5).unwrap();
+    let r = b.solve(0.5, &mut theirs);
+    assert!(
+        matches!(r, Err(linkdyn::Error::OtherLinkage { .. })),
+        "{r:?}"
+    );
+    let mut cfg = b.solve_new(0.5).unwrap();
     assert!(b.residual(&cfg) < 1e-12);
     let want = fb.solve_new(0.5).unwrap();
     assert!((cfg.body(3).angle - want.body(3).angle).abs() < 1e-12);

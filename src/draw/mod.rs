@@ -321,14 +321,16 @@ impl Drawing {
         self
     }
 
-    /// Adds a traced point: `local` (m) on body `body`; its path over the frames is drawn
+    /// Adds a traced point: `local` (m) on body `body` (a [`BodyId`](crate::BodyId) or a
+    /// plain index); its path over the frames is drawn
     /// as a polyline, closed when it ends within one step of its start (a full crank turn).
     /// The point joins the body's outline, so the body reaches it (a coupler plate, a foot).
     ///
     /// # Errors
     /// [`Error::UnknownIndex`] for a body the sketch does not have,
     /// [`Error::InvalidParameter`] for a non-finite point.
-    pub fn with_trace(mut self, body: usize, local: Vec2) -> Result<Self> {
+    pub fn with_trace(mut self, body: impl Into<crate::BodyId>, local: Vec2) -> Result<Self> {
+        let body = body.into().0;
         if body >= self.sketch.bodies.len() {
             return Err(Error::UnknownIndex {
                 kind: "body",

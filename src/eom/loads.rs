@@ -87,20 +87,22 @@ pub struct Wrench {
 }
 
 impl Wrench {
-    /// A force `force` (N) through the world point `point` (m) on `body`.
-    pub fn force(body: usize, force: Vec2, point: Vec2) -> Self {
+    /// A force `force` (N) through the world point `point` (m) on `body` (a
+    /// [`BodyId`](crate::BodyId) or a plain index).
+    pub fn force(body: impl Into<crate::BodyId>, force: Vec2, point: Vec2) -> Self {
         Self {
-            body,
+            body: body.into().0,
             force,
             point,
             moment: 0.0,
         }
     }
 
-    /// A pure couple `moment` (N·m) on `body`.
-    pub fn couple(body: usize, moment: f64) -> Self {
+    /// A pure couple `moment` (N·m) on `body` (a [`BodyId`](crate::BodyId) or a plain
+    /// index).
+    pub fn couple(body: impl Into<crate::BodyId>, moment: f64) -> Self {
         Self {
-            body,
+            body: body.into().0,
             moment,
             ..Self::default()
         }
@@ -256,12 +258,18 @@ pub struct Torque {
 }
 
 impl Torque {
-    /// A torque on body `on` reacting on body `reaction`.
+    /// A torque on body `on` reacting on body `reaction` (each a
+    /// [`BodyId`](crate::BodyId) or a plain index).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a non-finite constant or motor parameter, or
     /// `on == reaction`.
-    pub fn new(on: usize, reaction: usize, law: TorqueLaw) -> Result<Self> {
+    pub fn new(
+        on: impl Into<crate::BodyId>,
+        reaction: impl Into<crate::BodyId>,
+        law: TorqueLaw,
+    ) -> Result<Self> {
+        let (on, reaction) = (on.into().0, reaction.into().0);
         match &law {
             TorqueLaw::Constant(t) => {
                 finite(|| "torque: constant value".into(), *t)?;
@@ -477,17 +485,20 @@ pub struct SpringDamper {
 }
 
 impl SpringDamper {
-    /// A spring-damper, validated (k, L₀, c finite and ≥ 0).
+    /// A spring-damper between the ends `a` and `b` (each a body, as a
+    /// [`BodyId`](crate::BodyId) or a plain index, and a point in its frame, m), validated
+    /// (k, L₀, c finite and ≥ 0).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a negative or non-finite parameter.
     pub fn new(
-        a: (usize, Vec2),
-        b: (usize, Vec2),
+        a: (impl Into<crate::BodyId>, Vec2),
+        b: (impl Into<crate::BodyId>, Vec2),
         stiffness: f64,
         free_length: f64,
         damping: f64,
     ) -> Result<Self> {
+        let (a, b) = ((a.0.into().0, a.1), (b.0.into().0, b.1));
         non_negative(|| "spring: stiffness".into(), stiffness)?;
         non_negative(|| "spring: free length".into(), free_length)?;
         non_negative(|| "damper: coefficient".into(), damping)?;

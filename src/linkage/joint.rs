@@ -16,6 +16,24 @@ impl BodyId {
     pub const GROUND: BodyId = BodyId(0);
 }
 
+/// A plain body index, as the functions that take a body (`impl Into<BodyId>`:
+/// [`Configuration::body`](crate::Configuration::body), [`Torque::new`](crate::Torque::new),
+/// …) accept it beside the [`BodyId`] the builder returns.
+///
+/// # Example
+/// ```
+/// use linkdyn::{reference, Assembly, BodyId, Linkage};
+/// let (pl, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.5)?;
+/// let cfg = pl.solve_new(0.5)?;
+/// assert_eq!(cfg.body(BodyId(3)).angle, cfg.body(3).angle);
+/// # Ok::<(), linkdyn::Error>(())
+/// ```
+impl From<usize> for BodyId {
+    fn from(index: usize) -> Self {
+        BodyId(index)
+    }
+}
+
 /// Index of a joint (a pair between two bodies) in a [`PlanarLinkage`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct JointId(pub usize);

@@ -119,6 +119,9 @@ impl<L: Linkage + ?Sized> Linkage for &L {
     fn coordinate_count(&self) -> usize {
         (**self).coordinate_count()
     }
+    fn configuration(&self) -> Configuration {
+        (**self).configuration()
+    }
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         (**self).solve(theta, config)
     }

@@ -79,6 +79,9 @@ pub struct PlanarLinkage {
     /// Unique per build and per clone: the key of the solver's scratch and of the
     /// configurations it solved.
     id: u64,
+    /// Unique per build, shared by clones ([`Self::identity`]): the owner stamped on
+    /// the configurations it makes and solves.
+    family: u64,
 }
 
 fn next_id() -> u64 {
@@ -103,6 +106,7 @@ impl Clone for PlanarLinkage {
             cut_joints: self.cut_joints.clone(),
             plan: self.plan.clone(),
             id: next_id(),
+            family: self.family,
         }
     }
 }
@@ -155,6 +159,7 @@ impl PlanarLinkage {
             cut_joints,
             plan: None,
             id: next_id(),
+            family: next_id(),
         };
         debug_assert_eq!(linkage.equation_count(), n_q);
         let mut cfg = linkage.configuration();
@@ -847,6 +852,31 @@ fn inf_norm(v: &[f64]) -> f64 {
 }
 
 impl PlanarLinkage {
+    /// Identity of this linkage: unique per [`build`](PlanarBuilder::build), shared by
+    /// its clones (and [`with_options`](Self::with_options)), which solve the same
+    /// mechanism. Every configuration it makes or solves carries it
+    /// ([`Configuration::owner`]); [`solve`](Linkage::solve) refuses one that carries
+    /// another's ([`Error::OtherLinkage`]).
+    pub fn identity(&self) -> u64 {
+        self.family
+    }
+
+    /// Takes an unowned configuration (one of [`Configuration::new`], or solved by a
+    /// linkage that does not stamp its own) as this linkage's; refuses another's.
+    fn adopt(&self, config: &mut Configuration) -> Result<()> {
+        match config.owner() {
+            Some(owner) => Err(Error::OtherLinkage {
+                item: "PlanarLinkage::solve: configuration".into(),
+                owner,
+                linkage: self.family,
+            }),
+            None => {
+                config.set_owner(self.family);
+                Ok(())
+            }
+        }
+    }
+
     /// [`Linkage::solve`] without naming the limit of an input range: the march of
     /// [`Self::input_range_of`] solves through it.
     pub(super) fn solve_unnamed(&self, theta: f64, config: &mut Configuration) -> Result<()> {
@@ -857,6 +887,9 @@ impl PlanarLinkage {
             self.options.validate()?;
         }
         config.check_shape(self.names.len(), self.n_q, "PlanarLinkage::solve")?;
+        if config.owner() != Some(self.family) {
+            self.adopt(config)?;
+        }
         if config.is_solved() && config.theta() == theta && config.solver() == self.id {
             // Already this linkage's solution at exactly this input (an integrator's
             // event check after its last stage): solving again would reproduce it.
@@ -887,6 +920,13 @@ impl Linkage for PlanarLinkage {
 
     fn coordinate_count(&self) -> usize {
         self.n_q
+    }
+
+    /// An unsolved configuration stamped with this linkage's [`identity`](Self::identity).
+    fn configuration(&self) -> Configuration {
+        let mut c = Configuration::new(self.names.len(), self.n_q);
+        c.set_owner(self.family);
+        c
     }
 
     /// Beyond the interval of the assembly `config` held (or of the reference assembly,
