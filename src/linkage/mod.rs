@@ -64,7 +64,9 @@ pub trait Linkage {
     /// reference assembly.
     ///
     /// # Errors
-    /// [`Error::ClosureFailed`](crate::Error::ClosureFailed) when the loops cannot close,
+    /// [`Error::ClosureFailed`](crate::Error::ClosureFailed) when the loops cannot close
+    /// (an implementor that knows its input range, [`PlanarLinkage`], reports one beyond
+    /// it as [`Error::OutOfRange`](crate::Error::OutOfRange) with the nearest limit),
     /// [`Error::Singular`](crate::Error::Singular) at a dead point,
     /// [`Error::BranchJump`](crate::Error::BranchJump) when continuity is lost,
     /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) for a non-finite θ.
@@ -116,6 +118,9 @@ impl<L: Linkage + ?Sized> Linkage for &L {
     }
     fn coordinate_count(&self) -> usize {
         (**self).coordinate_count()
+    }
+    fn configuration(&self) -> Configuration {
+        (**self).configuration()
     }
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         (**self).solve(theta, config)
