@@ -27,3 +27,26 @@ fn points_follow_a_pose_written_through_parts_mut() {
     );
     assert!((after - before).norm() > 1e-3, "the point did not move");
 }
+
+/// The next solve does not take a pose written through `parts_mut` as the base of its
+/// increments with the solver's cached rotations of the earlier pose: it gives the pose a
+/// fresh solve gives.
+#[test]
+fn a_solve_after_a_write_through_parts_mut_starts_afresh() {
+    let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0).expect("builds");
+    let mut cfg = fb.configuration();
+    fb.solve(0.4, &mut cfg).expect("solves");
+    {
+        let parts = cfg.parts_mut();
+        for b in &mut parts.bodies[1..] {
+            b.angle += 0.3;
+        }
+    }
+    let theta = 0.45;
+    fb.solve(theta, &mut cfg).expect("solves");
+    let fresh = fb.solve_new(theta).expect("solves");
+    for k in 1..4 {
+        let (a, b) = (cfg.body(k).angle, fresh.body(k).angle);
+        assert!((a - b).abs() < 1e-12, "body {k}: {a} vs {b}");
+    }
+}
