@@ -1,3 +1,4 @@
+#![cfg(feature = "quadruped")]
 //! The steady walk as a periodic orbit (`Machine::periodic_orbit`), checked against walks
 //! from rest and from a perturbed orbit: the support changes of a long walk approach the
 //! orbit's, a perturbation decays by the multiplier per turn, and the settling time is where
