@@ -32,7 +32,7 @@ pub const RATE_DIFFERENCE_STEP: f64 = 1e-6;
 /// model without dissipation (λ = 1 exactly) comes out within round-off of 1 on either side.
 pub const NEUTRAL_BAND: f64 = 1e-9;
 
-/// What [`Simulation::periodic_orbit`] does with an orbit that is not stable,
+/// What [`Simulation::periodic_orbit`](crate::simulate::Simulation::periodic_orbit) does with an orbit that is not stable,
 /// |λ| ≥ 1 − [`NEUTRAL_BAND`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum OnUnstable {

@@ -189,7 +189,7 @@ impl<L: Linkage> Simulation<'_, L> {
     /// [`Error::Stalled`] when the motion does not complete the period from the guess (and
     /// from 8 doublings of it) or from every backtracked Newton step;
     /// [`Error::NotConverged`] after `max_iterations` (residual in rad/s);
-    /// [`Error::UnstableOrbit`] with λ when |λ| ≥ 1 − [`NEUTRAL_BAND`] and
+    /// [`Error::UnstableOrbit`] with λ when |λ| ≥ 1 − [`NEUTRAL_BAND`](super::NEUTRAL_BAND) and
     /// [`OnUnstable::Fail`](super::OnUnstable::Fail); the model's
     /// and the integrator's errors.
     ///
