@@ -1,10 +1,12 @@
 //! The steady walk as a periodic orbit: the crank speed's fixed point over one support
 //! cycle (one crank turn), with its multiplier and the time to reach it from rest.
 
+use super::walk::walk_settings;
 use crate::quadruped::{Machine, Walk, WalkOptions};
 use crate::simulate::{
     phases_periodic_orbit, phases_settling_time, PeriodicOptions, PeriodicOrbit,
 };
+use crate::walking::WalkPhases;
 use crate::{Error, Result};
 use std::f64::consts::TAU;
 
@@ -71,10 +73,11 @@ impl Machine {
             tolerance,
             ..Default::default()
         };
-        let run = super::walk::walk_run_options(options);
+        let walker = self.walker(options);
+        let settings = walk_settings(options);
         let crank = phases_periodic_orbit(
-            || self.exact_walk(options, theta0),
-            &run,
+            || WalkPhases::new(&walker, &settings),
+            &settings.run,
             super::walk::walk_books(options),
             periodic,
         )?;
@@ -125,10 +128,12 @@ impl Machine {
         orbit: &WalkOrbit,
         tolerance: f64,
     ) -> Result<f64> {
-        let theta0 = orbit.crank.theta0;
+        let walker = self.walker(options);
+        let mut settings = walk_settings(options);
+        settings.start.theta = orbit.crank.theta0;
         phases_settling_time(
-            || self.exact_walk(options, theta0),
-            &super::walk::walk_run_options(options),
+            || WalkPhases::new(&walker, &settings),
+            &settings.run,
             super::walk::walk_books(options),
             &orbit.crank,
             options.omega0,

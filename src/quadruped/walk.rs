@@ -1,18 +1,18 @@
 //! Walking dynamics: the generalised EOM of the machine under its current support foot,
 //! touch-down events located by the integrator, and an impact law at each switch.
 
-use crate::eom::{cross_inertia, GeneralisedEom, Gravity, Torque, TorqueLaw, TorsionSpringDamper};
+use crate::eom::{GeneralisedEom, Gravity, Torque, TorqueLaw, TorsionSpringDamper};
 use crate::error::{finite, non_negative};
-use crate::integrate::{AdamsOptions, Direction, Dopri5Options, State};
-use crate::kinematics::{Configuration, PointKinematics};
-use crate::linkage::{Linkage, PlanarLinkage};
+use crate::integrate::{AdamsOptions, Dopri5Options};
+use crate::kinematics::Configuration;
+use crate::linkage::{BodyId, PlanarLinkage};
 use crate::math::Vec2;
 use crate::quadruped::{bodies, Leg, Machine};
+use crate::reference::BodyPoint;
 use crate::simulate::{
-    run_phases, Bookkeeping, EventStorage, InitialState, Method, Phases, Record, Sample,
-    SimulationOptions, Transition, WorkBooking,
+    Bookkeeping, EventStorage, InitialState, Method, SimulationOptions, WorkBooking,
 };
-use crate::walking::{ground_forces, landing, Landing, Wheel};
+use crate::walking::{self, Foot, Ground, WalkSettings, Walker, Wheel};
 use crate::{Error, Result};
 
 /// Most samples one walk stores (10⁷ ≈ 2 GB of [`WalkSample`]s), the cap of every
@@ -240,236 +240,90 @@ pub(super) fn others(support: Leg) -> [Leg; 3] {
     o
 }
 
-/// Leg `leg`'s foot in `cfg` from the feet's local coordinates `feet_local` (m).
-#[inline]
-fn foot_point(cfg: &Configuration, feet_local: &[Vec2; 4], leg: Leg) -> PointKinematics {
-    cfg.point(bodies::leg_link(leg.index(), 8), feet_local[leg.index()])
-}
-
-/// The exact walk as a run in phases: the machine's EOM pinned at the support foot, in two
-/// slots (the phase run now and the one it left, whose equations the driver books the
-/// switch with); touch-down events; the impact law at a switch.
-pub(super) struct ExactWalk<'m> {
+/// The machine under one set of walk options as the walking layer's [`Walker`]: the four
+/// feet (LF, LR, RF, RR, points of the legs' link 8), the frame, the wheel with the drive's
+/// torque on its shaft, the support linkages of [`Machine::linkage`] and the EOM of
+/// [`Machine::eom`] without gravity, which the layer adds on its ground line.
+pub(super) struct HorseWalker<'m> {
     machine: &'m Machine,
-    eoms: [GeneralisedEom<PlanarLinkage>; 2],
-    slot: usize,
-    support: Leg,
-    impact: ImpactLaw,
-    others: [Leg; 3],
-    /// [`Machine::foot_local`] of each leg, m: computed once, as it rotates by β.
-    feet_local: [Vec2; 4],
-    /// When the machine came to rest in double support with no foot able to lift, s.
-    stalled: Option<f64>,
-    /// The last support change.
-    last_switch: Option<Switch>,
+    options: WalkOptions,
+    feet: Vec<Foot>,
 }
 
-impl Phases for ExactWalk<'_> {
-    type Equations = GeneralisedEom<PlanarLinkage>;
-    fn equations(&self, phase: usize) -> &Self::Equations {
-        &self.eoms[phase]
+impl Walker for HorseWalker<'_> {
+    fn feet(&self) -> &[Foot] {
+        &self.feet
     }
-    fn current(&self) -> usize {
-        self.slot
+    fn frame(&self) -> BodyId {
+        BodyId(bodies::FRAME)
     }
-    fn event_count(&self) -> usize {
-        3
-    }
-    fn events(
-        &mut self,
-        _t: f64,
-        y: State,
-        cfg: &mut Configuration,
-        out: &mut [f64],
-    ) -> Result<()> {
-        self.eoms[self.slot].linkage().solve(y[0], cfg)?;
-        // Only the heights: with the feet's local points at hand the foot's h and h′ are
-        // never computed.
-        for (o, leg) in out.iter_mut().zip(self.others) {
-            *o = foot_point(cfg, &self.feet_local, leg).position.y;
-        }
-        Ok(())
-    }
-    fn event_direction(&self, _i: usize) -> Direction {
-        Direction::Falling
-    }
-    fn event_name(&self, i: usize) -> String {
-        format!("touch-down {}", self.others[i].abbreviation())
-    }
-    fn on_event(
-        &mut self,
-        i: usize,
-        t: f64,
-        y: State,
-        cfg: &mut Configuration,
-    ) -> Result<Transition> {
-        self.touch_down(i, t, y, cfg)
-    }
-    fn during(&self, error: Error, t: f64, y: State) -> Error {
-        error.during(t, y)
-    }
-}
-
-impl ExactWalk<'_> {
-    /// The support change at event i (time t, state y).
-    fn touch_down(
-        &mut self,
-        i: usize,
-        t: f64,
-        y: State,
-        cfg: &mut Configuration,
-    ) -> Result<Transition> {
-        let (to, from, next) = (self.others[i], self.support, 1 - self.slot);
-        self.eoms[self.slot].linkage().solve(y[0], cfg)?;
-        let before = cfg.clone();
-        let foot = foot_point(&before, &self.feet_local, to);
-        let wheel_angle = before.body(bodies::WHEEL).angle;
-        let sl = self
-            .machine
-            .linkage_from(&before, to, foot.position.x, wheel_angle)?;
-        let after = sl.solve_new(y[0])?;
-        *self.eoms[next].linkage_mut() = sl;
-        let masses = self.eoms[self.slot].masses();
-        let i_s = cross_inertia(masses, &before, &before);
-        let i_j = cross_inertia(masses, &after, &after);
-        let i_js = cross_inertia(masses, &before, &after);
-        let mut omega_after = match self.impact {
-            ImpactLaw::Plastic => y[1] * i_js / i_j,
-            ImpactLaw::CrankSpeedContinuous => y[1],
-        };
-        // The unilateral-contact rules (crate::walking::landing): two feet down together
-        // at rest, the drive lifting one of them or neither.
-        let chatter = undoes(self.last_switch.as_ref(), t, from, to);
-        let old_foot = |c: &Configuration| foot_point(c, &self.feet_local, from);
-        let (eoms, slot) = (&self.eoms, self.slot);
-        let (outcome, rest) = landing(
-            self.impact,
-            chatter,
-            old_foot(&after).h.y * omega_after,
-            || {
-                let a_from = eoms[slot].terms_at(t, 0.0, &before)?.acceleration;
-                let a_to = eoms[next].terms_at(t, 0.0, &after)?.acceleration;
-                Ok((old_foot(&after).h.y * a_to > 0.0, foot.h.y * a_from > 0.0))
-            },
-        )?;
-        let (mut to, mut after) = (to, after);
-        if rest {
-            omega_after = 0.0;
-        }
-        match outcome {
-            Landing::Switch => {}
-            // The old support keeps the load: recorded as a "switch" from → from.
-            Landing::Kept => {
-                to = from;
-                after = before.clone();
-                let kept = self.eoms[self.slot].linkage().clone();
-                *self.eoms[next].linkage_mut() = kept;
-            }
-            Landing::Stalled => self.stalled = Some(t),
-        }
-        let i_j = if to == from { i_s } else { i_j };
-        let speed = |c: &Configuration, w: f64| c.body(bodies::FRAME).origin_h.x * w;
-        let switch = Switch {
-            t,
-            theta: y[0],
-            from,
-            to,
-            omega: (y[1], omega_after),
-            carriage_speed: (speed(&before, y[1]), speed(&after, omega_after)),
-            energy_lost: 0.5 * i_s * y[1] * y[1] - 0.5 * i_j * omega_after * omega_after,
-            skid_speed: foot.h.x * y[1],
-            foot_x: foot.position.x,
-        };
-        self.last_switch = Some(switch);
-        self.support = to;
-        if to != from {
-            // The old support foot takes the event slot of the foot that landed, so the
-            // integrator's "just fired" rule applies to it: it starts a round-off from the
-            // ground, and its starting side is taken from where it goes (it lifts), not
-            // from the sign of that round-off. A foot that lifts at µm/s and comes back
-            // down is then seen to land again.
-            self.others[i] = from;
-        }
-        if self.stalled.is_some() {
-            return Ok(Transition::Stop);
-        }
-        self.slot = next;
-        *cfg = after;
-        Ok(Transition::Switch {
-            to: next,
-            state: [y[0], omega_after],
-        })
-    }
-
-    /// The walk's sample at the driver's `sample`, the support linkage solved in `cfg`.
-    fn sample(
-        &self,
-        s: &Sample,
-        cfg: &Configuration,
-        gravity: Vec2,
-        options: &WalkOptions,
-    ) -> Result<WalkSample> {
-        let eom = &self.eoms[self.slot];
-        let frame = cfg.body(bodies::FRAME);
-        let a = cfg.point(bodies::FRAME, Vec2::zeros());
-        let feet = Leg::ALL.map(|leg| foot_point(cfg, &self.feet_local, leg).position);
-        let wheel = Wheel {
+    fn wheel(&self) -> Option<Wheel> {
+        Some(Wheel {
             body: bodies::WHEEL,
             radius: self.machine.dims.r11,
-            shaft_torque: match options.drive {
-                Drive::WheelShaft => -options.torque,
+            shaft_torque: match self.options.drive {
+                Drive::WheelShaft => -self.options.torque,
                 Drive::CrankShaft => 0.0,
             },
-        };
-        let ground = ground_forces(
-            eom.masses(),
-            cfg,
-            feet[self.support.index()],
-            Some(wheel),
-            (s.omega, s.alpha),
-            gravity,
-        )?;
-        Ok(WalkSample {
+        })
+    }
+    fn stand(
+        &self,
+        support: usize,
+        theta: f64,
+        foot_x: f64,
+        from: Option<&Configuration>,
+    ) -> Result<PlanarLinkage> {
+        let leg = Leg::ALL[support];
+        match from {
+            Some(pose) => {
+                let wheel_angle = pose.body(bodies::WHEEL).angle;
+                self.machine.linkage_from(pose, leg, foot_x, wheel_angle)
+            }
+            None => Ok(self.machine.linkage(leg, theta, foot_x, 0.0)?.linkage),
+        }
+    }
+    fn eom(&self, linkage: PlanarLinkage) -> Result<GeneralisedEom<PlanarLinkage>> {
+        self.machine.own_loads(linkage, &self.options)
+    }
+    fn first_support(&self, theta: f64) -> Result<usize> {
+        Ok(self.machine.support_leg(theta)?.index())
+    }
+}
+
+impl From<&walking::Switch> for Switch {
+    fn from(s: &walking::Switch) -> Self {
+        Switch {
             t: s.t,
             theta: s.theta,
+            from: Leg::ALL[s.from],
+            to: Leg::ALL[s.to],
             omega: s.omega,
-            alpha: s.alpha,
-            support: self.support,
-            crank_axis: a.position,
-            carriage_velocity: a.h * s.omega,
-            carriage_acceleration: a.h * s.alpha + a.h_prime * s.omega * s.omega,
-            pitch: frame.angle,
-            feet,
-            foot_force: ground.foot,
-            wheel_force: ground.wheel,
-            kinetic: s.kinetic,
-            potential: s.potential,
-            // The drive is the first load (Machine::eom); its work is booked exactly.
-            drive_work: s.work[0],
-        })
+            carriage_speed: s.frame_speed,
+            energy_lost: s.energy_lost,
+            skid_speed: s.skid_speed,
+            foot_x: s.foot_x,
+        }
     }
 }
 
 impl Machine {
-    /// The exact walk at crank angle θ₀ (rad) as a run in phases, standing on the foot the
-    /// geometry gives there at x = 0.
-    pub(super) fn exact_walk(&self, options: &WalkOptions, theta0: f64) -> Result<ExactWalk<'_>> {
-        let support = self.support_leg(theta0)?;
-        let sl = self.linkage(support, theta0, 0.0, 0.0)?;
-        Ok(ExactWalk {
+    /// The machine under `options` as a [`Walker`].
+    pub(super) fn walker(&self, options: &WalkOptions) -> HorseWalker<'_> {
+        let feet = Leg::ALL
+            .map(|leg| Foot {
+                name: leg.abbreviation().into(),
+                point: BodyPoint {
+                    body: BodyId(bodies::leg_link(leg.index(), 8)),
+                    local: self.foot_local(leg),
+                },
+            })
+            .to_vec();
+        HorseWalker {
             machine: self,
-            eoms: [
-                self.eom(sl.linkage.clone(), options)?,
-                self.eom(sl.linkage.clone(), options)?,
-            ],
-            slot: 0,
-            support,
-            impact: options.impact,
-            others: others(support),
-            feet_local: Leg::ALL.map(|leg| self.foot_local(leg)),
-            stalled: None,
-            last_switch: None,
-        })
+            options: *options,
+            feet,
+        }
     }
 
     /// The support linkage for foot `support` at x = `foot_x`, assembled at the pose of
@@ -488,14 +342,25 @@ impl Machine {
         Ok(self.linkage(support, theta, foot_x, wheel_angle)?.linkage)
     }
 
-    /// The generalised EOM of the machine on support linkage `linkage` with the drive and
-    /// gravity of `options` (loads 0 and 1), and the bearing friction when there is one
-    /// (load 2, a [`TorsionSpringDamper`] of stiffness 0 between frame and crank).
+    /// The generalised EOM of the machine on support linkage `linkage` with the drive of
+    /// `options` (load 0), the bearing friction when there is one (load 1, a
+    /// [`TorsionSpringDamper`] of stiffness 0 between frame and crank) and gravity on the
+    /// slope of `options` (the last load).
     ///
     /// # Errors
     /// Invalid options (non-finite torque or slope, negative gravity, bearing friction not
     /// finite and ≥ 0).
     pub fn eom(
+        &self,
+        linkage: PlanarLinkage,
+        options: &WalkOptions,
+    ) -> Result<GeneralisedEom<PlanarLinkage>> {
+        self.own_loads(linkage, options)?
+            .with_load(Gravity::on_slope(options.gravity, options.slope)?)
+    }
+
+    /// [`Machine::eom`] without gravity.
+    fn own_loads(
         &self,
         linkage: PlanarLinkage,
         options: &WalkOptions,
@@ -509,13 +374,11 @@ impl Machine {
             || "walk: bearing friction (N·m·s/rad)".into(),
             options.bearing_friction,
         )?;
-        let eom = GeneralisedEom::new(linkage, self.masses())?
-            .with_load(Torque::new(
-                on,
-                reaction,
-                TorqueLaw::Constant(-options.torque),
-            )?)?
-            .with_load(Gravity::on_slope(options.gravity, options.slope)?)?;
+        let eom = GeneralisedEom::new(linkage, self.masses())?.with_load(Torque::new(
+            on,
+            reaction,
+            TorqueLaw::Constant(-options.torque),
+        )?)?;
         if options.bearing_friction == 0.0 {
             return Ok(eom);
         }
@@ -584,7 +447,8 @@ impl Machine {
 
     /// Walks the machine as [`Machine::walk`] does, handing each sample and support change
     /// to `sink` as it is made and storing none: memory stays bounded however long the
-    /// walk (no 10⁷-sample guard applies).
+    /// walk (no 10⁷-sample guard applies). The walking layer's [`walking::walk_with`] on
+    /// the machine as a walker, in the wooden horse's terms.
     ///
     /// Records come in time order; a support change at time t comes after the samples
     /// before t and before a sample at t (which belongs to the new support).
@@ -613,58 +477,56 @@ impl Machine {
     {
         non_negative(|| "walk: duration".into(), options.duration)?;
         crate::error::positive(|| "walk: output interval".into(), options.output_interval)?;
-        finite(|| "walk: theta0".into(), options.theta0)?;
         finite(|| "walk: omega0".into(), options.omega0)?;
-        let mut model = self.exact_walk(options, options.theta0)?;
-        let gravity = Gravity::on_slope(options.gravity, options.slope)?.g;
-        let mut summary = WalkSummary {
-            samples: 0,
-            switches: 0,
-            energy_balance_error: 0.0,
-            drive_work: 0.0,
-            loop_residual: 0.0,
-            steps: 0,
-            stalled: None,
-        };
-        let mut error = None;
-        let records = |r: Record<'_, ExactWalk<'_>>| match r {
-            Record::Sample { .. } if error.is_some() => {}
-            Record::Sample {
-                sample,
-                model,
-                workspace,
-            } => match model.sample(sample, workspace, gravity, options) {
-                Ok(s) => {
-                    let residual = model.eoms[model.slot].linkage().residual(workspace);
-                    summary.loop_residual = summary.loop_residual.max(residual);
-                    summary.samples += 1;
-                    summary.drive_work = s.drive_work;
-                    sink(WalkRecord::Sample(&s));
-                }
-                Err(e) => error = Some(e.during(sample.t, [sample.theta, sample.omega])),
-            },
-            Record::Event { model, .. } => {
-                if let Some(s) = &model.last_switch {
-                    summary.switches += 1;
-                    sink(WalkRecord::Switch(s));
-                }
+        let walker = self.walker(options);
+        let mut drive_work = 0.0;
+        let walked = walking::walk_with(&walker, &walk_settings(options), |r| match r {
+            walking::Record::Sample { walk: s, run, pose } => {
+                drive_work = run.work[0];
+                sink(WalkRecord::Sample(&WalkSample {
+                    t: s.t,
+                    theta: s.theta,
+                    omega: s.omega,
+                    alpha: s.alpha,
+                    support: Leg::ALL[s.support],
+                    crank_axis: s.frame_origin,
+                    carriage_velocity: s.frame_velocity,
+                    carriage_acceleration: s.frame_acceleration,
+                    pitch: s.pitch,
+                    feet: Leg::ALL
+                        .map(|leg| walker.feet[leg.index()].point.kinematics(pose).position),
+                    foot_force: s.foot_force,
+                    wheel_force: s.wheel_force,
+                    kinetic: s.kinetic,
+                    potential: s.potential,
+                    drive_work,
+                }));
             }
-        };
-        let run = run_phases(
-            &mut model,
-            &walk_run_options(options),
-            walk_books(options),
-            InitialState::new(options.theta0, options.omega0),
-            records,
-        )
-        .map_err(|f| f.error)?;
-        if let Some(e) = error {
-            return Err(e);
-        }
-        summary.energy_balance_error = run.energy_balance_error;
-        summary.steps = run.stats.accepted;
-        summary.stalled = model.stalled;
-        Ok(summary)
+            walking::Record::Switch(s) => sink(WalkRecord::Switch(&s.into())),
+        })?;
+        Ok(WalkSummary {
+            samples: walked.samples,
+            switches: walked.switches,
+            energy_balance_error: walked.energy_balance_error,
+            drive_work,
+            loop_residual: walked.loop_residual,
+            steps: walked.steps,
+            stalled: walked.stalled,
+        })
+    }
+}
+
+/// The walking layer's settings of a walk under `options`.
+pub(super) fn walk_settings(options: &WalkOptions) -> WalkSettings {
+    WalkSettings {
+        ground: Ground {
+            slope: options.slope,
+            gravity: options.gravity,
+        },
+        impact: options.impact,
+        run: walk_run_options(options),
+        work: walk_books(options).work,
+        start: InitialState::new(options.theta0, options.omega0),
     }
 }
 
