@@ -376,3 +376,116 @@ fn hostile_table_parameters_are_typed_errors() {
         assert!(r.is_err(), "θ {theta}, θ̇ {omega}: {r:?}");
     }
 }
+
+/// The Hermite integral is exact for a cubic (the interpolant of a cubic is the cubic), on
+/// a bounded table and over several periods of a periodic one.
+#[test]
+fn hermite_integral_is_exact_for_a_cubic_and_counts_whole_periods() {
+    use linkdyn::eom::HermiteTable;
+    let f = |x: f64| 2.0 * x * x * x - x * x + 0.5;
+    let df = |x: f64| 6.0 * x * x - 2.0 * x;
+    let big_f = |x: f64| 0.5 * x.powi(4) - x.powi(3) / 3.0 + 0.5 * x;
+    let mut t = HermiteTable::new(-0.5, 1.5, 7, 1, Extent::Bounded).unwrap();
+    for k in 0..=7 {
+        let x = t.node(k);
+        t.set(k, 0, f(x), df(x));
+    }
+    let prefix = t.node_integrals(0);
+    for x in [-0.5, -0.31, 0.0, 0.4, 1.13, 1.5] {
+        let got = t.integral(0, &prefix, x).unwrap();
+        assert!((got - (big_f(x) - big_f(-0.5))).abs() < 1e-13, "{x}: {got}");
+    }
+    assert!(t.integral(0, &prefix, 1.6).is_err());
+    // A periodic cos: ∫₀^θ cos = sin θ, and whole periods add nothing.
+    let mut p = HermiteTable::new(0.0, TAU, 256, 1, Extent::Periodic).unwrap();
+    for k in 0..=256 {
+        let x = p.node(k);
+        p.set(k, 0, x.cos() + 0.25, -x.sin());
+    }
+    let prefix = p.node_integrals(0);
+    for x in [0.3, 2.0, -5.0, 40.0, -100.5] {
+        let got = p.integral(0, &prefix, x).unwrap();
+        let want = x.sin() + 0.25 * x;
+        assert!(
+            (got - want).abs() < 1e-9 * (1.0 + want.abs()),
+            "{x}: {got} vs {want}"
+        );
+    }
+}
+
+/// A constant torque's work on the table, T·∫f dθ, equals its exact work T·Δφ to the
+/// table's accuracy: for a torque on the rocker (f = h₄ varies, the integral runs over
+/// whole turns and a part) against its rocker angle. A run on the table books it without
+/// quadrature: T·Δθ to round-off for a torque on the crank (f = 1).
+#[test]
+fn tabulated_constant_torque_books_its_exact_work() {
+    let (torque, rocker_torque) = (0.15, 0.01);
+    let eom = four_bar(0.0)
+        .with_load(Torque::new(1, 0, TorqueLaw::Constant(torque)).unwrap())
+        .unwrap()
+        .with_load(Torque::new(3, 0, TorqueLaw::Constant(rocker_torque)).unwrap())
+        .unwrap();
+    let (k, r) = (eom.loads().len() - 2, eom.loads().len() - 1);
+    let table = TabulatedEom::new(
+        &eom,
+        0.0,
+        TAU,
+        &TableOptions {
+            extent: Extent::Periodic,
+            intervals: 512,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut cfg = eom.linkage().configuration();
+    let mut exact = |theta: f64| {
+        eom.linkage().solve(theta, &mut cfg).unwrap();
+        cfg.clone()
+    };
+    for (a, b) in [
+        (0.4, 0.4 + 3.0 * TAU + 1.1),
+        (2.0, -7.5),
+        (0.1, 0.1 + 2.0 * TAU),
+    ] {
+        let want = eom.loads()[r].work(&exact(a), &exact(b)).unwrap();
+        let integral = table.factor_integral(r, a, b).unwrap().unwrap();
+        let got = eom.loads()[r].work_from_factor(integral).unwrap();
+        assert!((got - want).abs() < 1e-11, "[{a}, {b}]: {got} vs {want}");
+    }
+    let whole = table
+        .factor_integral(r, 0.1, 0.1 + 2.0 * TAU)
+        .unwrap()
+        .unwrap();
+    assert!(whole.abs() < 1e-12, "a rocker returns over a turn: {whole}");
+    assert_eq!(
+        table.factor_integral(0, 0.4, 1.0).unwrap(),
+        None,
+        "gravity has no factor"
+    );
+    use linkdyn::simulate::{InitialState, Method, Simulation, SimulationOptions};
+    let options = SimulationOptions {
+        duration: 1.0,
+        method: Method::Dopri5(tight()),
+        ..Default::default()
+    };
+    let run = Simulation::new(&eom, options)
+        .unwrap()
+        .with_table(&table)
+        .unwrap()
+        .run(InitialState::at_rest(0.4))
+        .map_err(|f| f.error)
+        .unwrap();
+    let last = run.samples.last().unwrap();
+    assert!(
+        last.theta > 0.4 + TAU,
+        "the crank turns: θ = {}",
+        last.theta
+    );
+    let booked = last.work[k] / (torque * (last.theta - 0.4)) - 1.0;
+    assert!(booked.abs() < 1e-13, "{booked}");
+    assert!(
+        run.relative_balance_error() < 1e-7,
+        "{}",
+        run.relative_balance_error()
+    );
+}

@@ -200,6 +200,68 @@ impl HermiteTable {
         })
     }
 
+    /// ∫ p dθ of `channel`'s interpolant from the start to each node (J·rad⁻¹·rad, in the
+    /// channel's units times θ's): the exact integral of the cubic, node by node,
+    /// Δ·(fₖ + fₖ₊₁)/2 + Δ²·(fₖ′ − fₖ₊₁′)/12 per interval. For [`Self::integral`].
+    ///
+    /// # Panics
+    /// If channel ≥ channels (a caller's bug).
+    pub fn node_integrals(&self, channel: usize) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.intervals + 1);
+        let mut sum = 0.0;
+        out.push(sum);
+        for k in 0..self.intervals {
+            let ((f0, d0), (f1, d1)) = (self.get(k, channel), self.get(k + 1, channel));
+            let h = self.step;
+            sum += h * (0.5 * (f0 + f1) + h * (d0 - d1) / 12.0);
+            out.push(sum);
+        }
+        out
+    }
+
+    /// ∫ p dθ of `channel`'s interpolant from the table's start to θ, exact for the cubic;
+    /// a periodic table integrates its periodic extension (whole periods and the rest).
+    /// `prefix` is [`Self::node_integrals`] of the same channel.
+    ///
+    /// # Errors
+    /// As [`Self::locate`].
+    ///
+    /// # Panics
+    /// If channel ≥ channels or `prefix` is not `intervals + 1` long (a caller's bug).
+    pub fn integral(&self, channel: usize, prefix: &[f64], theta: f64) -> Result<f64> {
+        assert!(
+            prefix.len() == self.intervals + 1,
+            "prefix of another table"
+        );
+        let u = (theta - self.start) * self.inv_step;
+        let (periods, k, s) = match self.extent {
+            Extent::Bounded => {
+                if !(theta >= self.start && theta <= self.end) {
+                    return Err(self.outside(theta));
+                }
+                let k = (u as usize).min(self.intervals - 1);
+                (0, k, u - k as f64)
+            }
+            Extent::Periodic => {
+                if !(u.abs() < 4.5e15) {
+                    return Err(self.outside(theta));
+                }
+                let i = u.floor() as i64;
+                let n = self.intervals as i64;
+                (i.div_euclid(n), i.rem_euclid(n) as usize, u - i as f64)
+            }
+        };
+        let ((f0, d0), (f1, d1)) = (self.get(k, channel), self.get(k + 1, channel));
+        let (s2, h) = (s * s, self.step);
+        let (s3, s4) = (s2 * s, s2 * s2);
+        let partial = h
+            * ((0.5 * s4 - s3 + s) * f0
+                + (0.25 * s4 - 2.0 * s3 / 3.0 + 0.5 * s2) * h * d0
+                + (s3 - 0.5 * s4) * f1
+                + (0.25 * s4 - s3 / 3.0) * h * d1);
+        Ok(periods as f64 * prefix[self.intervals] + prefix[k] + partial)
+    }
+
     #[cold]
     #[inline(never)]
     fn outside(&self, theta: f64) -> Error {

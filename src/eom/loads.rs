@@ -174,6 +174,14 @@ pub trait Load: fmt::Debug + Send + Sync {
         0.0
     }
 
+    /// For a [`Tabulation::Factor`] load whose work is path-independent (a constant
+    /// torque): the work (J) between two states from the integral ∫f dθ of its position
+    /// factor between them; `None` (the default) otherwise. It must equal [`Load::work`]
+    /// where the factor is exact.
+    fn work_from_factor(&self, _factor_integral: f64) -> Option<f64> {
+        None
+    }
+
     /// Checks the body indices against the linkage's `body_count`, and the load's numbers.
     ///
     /// # Errors
@@ -329,6 +337,13 @@ impl Load for Torque {
     }
     fn tabulation(&self) -> Option<Tabulation> {
         Some(Tabulation::Factor)
+    }
+    /// T·∫(h_on − h_reaction) dθ = T·Δ(φ_on − φ_reaction) for a constant law.
+    fn work_from_factor(&self, factor_integral: f64) -> Option<f64> {
+        match self.law {
+            TorqueLaw::Constant(t) => Some(t * factor_integral),
+            _ => None,
+        }
     }
     /// f = h_on − h_reaction, f′ = h′_on − h′_reaction.
     fn position_factor(&self, ctx: &LoadContext<'_>) -> (f64, f64) {

@@ -102,6 +102,9 @@ pub struct TabulatedEom {
     table: HermiteTable,
     /// (load index, channel) of each factor load.
     factors: Vec<(usize, usize)>,
+    /// ∫ f dθ from the start to each node of each factor load's channel, in the order of
+    /// `factors` ([`HermiteTable::node_integrals`]).
+    factor_integrals: Vec<Vec<f64>>,
     /// Name and tabulation of each load the table was built with.
     loads: Vec<(String, Tabulation)>,
     errors: TableErrors,
@@ -293,9 +296,14 @@ impl TabulatedEom {
                 }
             }
         }
+        let factor_integrals = factors
+            .iter()
+            .map(|&(_, ch)| table.node_integrals(ch))
+            .collect();
         Ok(Self {
             table,
             factors: factors.to_vec(),
+            factor_integrals,
             loads: loads.to_vec(),
             errors,
             potential_offset: offset.unwrap_or(0.0),
@@ -335,6 +343,23 @@ impl TabulatedEom {
     /// [`Error::OutsideTable`] outside a bounded table.
     pub fn potential_energy(&self, theta: f64) -> Result<f64> {
         Ok(self.table.locate(theta)?.value(POTENTIAL) + self.potential_offset)
+    }
+
+    /// ∫ f dθ (the load's own units times rad) of load `load`'s position factor from θ₁ =
+    /// `from` to θ₂ = `to`, exact for the interpolant the moment is taken from (so a
+    /// constant torque's work T·∫f dθ is the work the tabulated run sees); `None` for a
+    /// load that is not a [`Tabulation::Factor`] load.
+    ///
+    /// # Errors
+    /// [`Error::OutsideTable`] for a θ outside a bounded table.
+    pub fn factor_integral(&self, load: usize, from: f64, to: f64) -> Result<Option<f64>> {
+        let Some(slot) = self.factors.iter().position(|&(i, _)| i == load) else {
+            return Ok(None);
+        };
+        let (ch, prefix) = (self.factors[slot].1, &self.factor_integrals[slot]);
+        let a = self.table.integral(ch, prefix, from)?;
+        let b = self.table.integral(ch, prefix, to)?;
+        Ok(Some(b - a))
     }
 
     /// Checks that `loads` are the ones the table was built with, or ones with the same

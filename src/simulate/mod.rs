@@ -307,7 +307,10 @@ impl<'e, L: Linkage> Simulation<'e, L> {
                 eom: &phase,
                 events: &self.events,
             };
-            let books = Bookkeeping::default();
+            let books = Bookkeeping {
+                work: self.table_booking(),
+                ..Default::default()
+            };
             return run_phases(
                 &mut model,
                 &self.options,
@@ -344,6 +347,20 @@ fn samples_to<M: Phases>(sink: &mut impl FnMut(&Sample)) -> impl FnMut(Record<'_
 }
 
 impl<L: Linkage> Simulation<'_, L> {
+    /// The exact work booking on a table where it holds for every load: no user events and
+    /// every load wholly conservative or with an exact work from its factor's integral
+    /// ([`Load::work_from_factor`], a constant torque); else quadrature.
+    fn table_booking(&self) -> WorkBooking {
+        let exact = |l: &dyn Load| {
+            l.tabulation() == Some(Tabulation::Conservative) || l.work_from_factor(0.0).is_some()
+        };
+        if self.events.is_empty() && self.eom.loads().iter().all(|l| exact(l.as_ref())) {
+            WorkBooking::Exact
+        } else {
+            WorkBooking::Quadrature
+        }
+    }
+
     /// The exact work booking where it holds for every load and costs no quadrature: no
     /// user events (a map's work would need the quadrature's bookkeeping), a linkage that
     /// reports unwrapped angles, and every load wholly conservative or with an exact

@@ -12,7 +12,7 @@
 use super::driver::Workspace;
 use super::events::EventFunction;
 use super::DIAGNOSED_INERTIA;
-use crate::eom::{cross_inertia, GeneralisedEom, TabulatedEom, Terms};
+use crate::eom::{cross_inertia, GeneralisedEom, TabulatedEom, Tabulation, Terms};
 use crate::integrate::{Direction, State};
 use crate::kinematics::Configuration;
 use crate::linkage::Linkage;
@@ -185,7 +185,7 @@ impl<'a> TabulatedPhase<'a> {
         table.check_loads(loads)?;
         let potential_load = loads
             .iter()
-            .position(|l| l.tabulation() == Some(crate::eom::Tabulation::Conservative))
+            .position(|l| l.tabulation() == Some(Tabulation::Conservative))
             .unwrap_or(0);
         Ok(Self {
             table,
@@ -217,10 +217,14 @@ impl Equations for TabulatedPhase<'_> {
     fn loads(&self) -> &[Box<dyn Load>] {
         self.loads
     }
+    /// The table's potential of all conservative loads, booked on the first of them; the
+    /// others' 0 (their share is in it).
     fn potential(&self, k: usize, ws: &f64) -> Option<f64> {
-        (k == self.potential_load)
-            .then(|| self.table.potential_energy(*ws).ok())
-            .flatten()
+        if k == self.potential_load {
+            return self.table.potential_energy(*ws).ok();
+        }
+        let conservative = self.loads.get(k)?.tabulation() == Some(Tabulation::Conservative);
+        conservative.then_some(0.0)
     }
     fn non_conservative_into(&self, t: f64, omega: f64, ws: &f64, out: &mut [f64]) {
         // θ was checked by the solve's terms; outside a table every moment reads 0.
@@ -236,6 +240,12 @@ impl Equations for TabulatedPhase<'_> {
         self.table
             .inertia(*ws)
             .map_or(f64::NAN, |(i, _)| 0.5 * i * omega * omega)
+    }
+    /// A factor load's [`Load::work_from_factor`] on the table's exact integral of its
+    /// factor ([`TabulatedEom::factor_integral`]).
+    fn work(&self, k: usize, from: &f64, to: &f64) -> Option<f64> {
+        let integral = self.table.factor_integral(k, *from, *to).ok()??;
+        self.loads.get(k)?.work_from_factor(integral)
     }
 }
 
