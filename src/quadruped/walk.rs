@@ -221,25 +221,6 @@ impl WalkSummary {
     }
 }
 
-/// Whether a support change `from` → `to` at time t (s) undoes the `last` one within
-/// [`CHATTER_WINDOW`](crate::walking::CHATTER_WINDOW): a landing cascade. Shared by the
-/// exact walk and the walk on tables.
-pub(super) fn undoes(last: Option<&Switch>, t: f64, from: Leg, to: Leg) -> bool {
-    crate::walking::undoes(last.map(|s| (s.t, s.from, s.to)), t, from, to)
-}
-
-/// The three legs other than `support`, in the order of [`Leg::ALL`].
-pub(super) fn others(support: Leg) -> [Leg; 3] {
-    let mut o = [Leg::LeftFront; 3];
-    for (slot, l) in o
-        .iter_mut()
-        .zip(Leg::ALL.into_iter().filter(|&l| l != support))
-    {
-        *slot = l;
-    }
-    o
-}
-
 /// The machine under one set of walk options as the walking layer's [`Walker`]: the four
 /// feet (LF, LR, RF, RR, points of the legs' link 8), the frame, the wheel with the drive's
 /// torque on its shaft, the support linkages of [`Machine::linkage`] and the EOM of

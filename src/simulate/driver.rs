@@ -32,6 +32,24 @@ pub enum WorkBooking {
     Exact,
 }
 
+impl WorkBooking {
+    /// The booking of a run on tables under `loads`: exact where every load is wholly
+    /// conservative or has an exact work from its factor's integral
+    /// ([`Load::work_from_factor`](crate::Load::work_from_factor), a constant torque), else
+    /// quadrature.
+    pub fn for_table(loads: &[Box<dyn crate::Load>]) -> Self {
+        let exact = |l: &dyn crate::Load| {
+            l.tabulation() == Some(crate::eom::Tabulation::Conservative)
+                || l.work_from_factor(0.0).is_some()
+        };
+        if loads.iter().all(|l| exact(l.as_ref())) {
+            Self::Exact
+        } else {
+            Self::Quadrature
+        }
+    }
+}
+
 /// Whether a run keeps its events in [`Trajectory::events`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum EventStorage {

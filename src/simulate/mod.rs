@@ -351,11 +351,8 @@ impl<L: Linkage> Simulation<'_, L> {
     /// every load wholly conservative or with an exact work from its factor's integral
     /// ([`Load::work_from_factor`], a constant torque); else quadrature.
     fn table_booking(&self) -> WorkBooking {
-        let exact = |l: &dyn Load| {
-            l.tabulation() == Some(Tabulation::Conservative) || l.work_from_factor(0.0).is_some()
-        };
-        if self.events.is_empty() && self.eom.loads().iter().all(|l| exact(l.as_ref())) {
-            WorkBooking::Exact
+        if self.events.is_empty() {
+            WorkBooking::for_table(self.eom.loads())
         } else {
             WorkBooking::Quadrature
         }

@@ -12,6 +12,7 @@
 mod contact;
 pub mod jansen;
 mod run;
+mod tables;
 mod walker;
 
 pub use contact::{
@@ -20,4 +21,5 @@ pub use contact::{
 pub use run::{
     walk, walk_with, Record, Switch, Walk, WalkPhases, WalkSample, WalkSettings, WalkSummary,
 };
+pub use tables::{TabulatedWalk, TabulatedWalkSample, WalkTableErrors, WalkTables};
 pub use walker::{Foot, Ground, Walker};
