@@ -568,3 +568,22 @@ pub struct ConfigurationParts<'a> {
     /// q″.
     pub q_h_prime: &'a mut [f64],
 }
+
+/// A point fixed in a body: the body's id and the point's local coordinates, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyPoint {
+    /// The body.
+    pub body: crate::BodyId,
+    /// Local coordinates in the body's frame, m.
+    pub local: Vec2,
+}
+
+impl BodyPoint {
+    /// Position (m), h_g (m/rad) and h_g′ (m/rad²) of the point in a solved configuration.
+    ///
+    /// # Panics
+    /// If the configuration belongs to a linkage without this body (a caller's bug).
+    pub fn kinematics(&self, cfg: &Configuration) -> PointKinematics {
+        cfg.point(self.body, self.local)
+    }
+}

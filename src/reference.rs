@@ -27,31 +27,12 @@
 //! ```
 
 use crate::error::{finite, Error};
-use crate::kinematics::{Configuration, PointKinematics};
+pub use crate::kinematics::BodyPoint;
 use crate::linkage::{
     Assembly, BodyId, FourBar, Linkage, PlanarBuilder, PlanarLinkage, SliderCrank,
 };
 use crate::math::{perp, rotate, Vec2};
 use crate::Result;
-
-/// A point fixed in a body: the body's id and the point's local coordinates, m.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyPoint {
-    /// The body.
-    pub body: BodyId,
-    /// Local coordinates in the body's frame, m.
-    pub local: Vec2,
-}
-
-impl BodyPoint {
-    /// Position (m), h_g (m/rad) and h_g′ (m/rad²) of the point in a solved configuration.
-    ///
-    /// # Panics
-    /// If the configuration belongs to a linkage without this body (a caller's bug).
-    pub fn kinematics(&self, cfg: &Configuration) -> PointKinematics {
-        cfg.point(self.body.0, self.local)
-    }
-}
 
 /// The intersection of the circle of radius `rp` about `p` with the circle of radius `rq`
 /// about `q` on the left (`Assembly::Open`) or the right (`Crossed`) of the line p → q.

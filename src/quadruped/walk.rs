@@ -4,11 +4,11 @@
 use crate::eom::{GeneralisedEom, Gravity, Torque, TorqueLaw, TorsionSpringDamper};
 use crate::error::{finite, non_negative};
 use crate::integrate::{AdamsOptions, Dopri5Options};
+use crate::kinematics::BodyPoint;
 use crate::kinematics::Configuration;
 use crate::linkage::{BodyId, PlanarLinkage};
 use crate::math::Vec2;
 use crate::quadruped::{bodies, Leg, Machine};
-use crate::reference::BodyPoint;
 use crate::simulate::{
     Bookkeeping, EventStorage, InitialState, Method, SimulationOptions, WorkBooking,
 };

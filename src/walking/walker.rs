@@ -2,9 +2,9 @@
 //! single-DOF linkage standing on each foot and that linkage's equation of motion.
 
 use crate::eom::{GeneralisedEom, Gravity};
+use crate::kinematics::BodyPoint;
 use crate::kinematics::Configuration;
 use crate::linkage::{BodyId, Linkage, PlanarLinkage};
-use crate::reference::BodyPoint;
 use crate::walking::Wheel;
 use crate::{Error, Result};
 
