@@ -9,7 +9,7 @@ use linkdyn::linkage::{BodyId, PlanarBuilder, PlanarLinkage};
 use linkdyn::simulate::{InitialState, SimulationOptions, WorkBooking};
 use linkdyn::walking::{walk, Foot, Ground, WalkSettings, WalkTables, Walker, Wheel};
 use linkdyn::{
-    rotate, BodyPoint, Configuration, Error, GeneralisedEom, Load, MassProperties, Torque,
+    rotate, BodyPoint, Configuration, Error, GeneralisedEom, Linkage, Load, MassProperties, Torque,
     TorqueLaw, Vec2,
 };
 use std::f64::consts::{PI, TAU};
@@ -320,4 +320,64 @@ fn the_walk_on_tables_follows_the_exact_walk() {
         tables.walk(support, loads, &steep),
         Err(Error::InvalidParameter { .. })
     ));
+}
+
+/// The steady walk over one crank turn (six support phases): a stable orbit whose
+/// multiplier is the product of the shares of kinetic energy its six impacts keep (the
+/// loads depend on the pose alone), and whose advance is six chords between neighbouring
+/// tips, 2·r·sin(30°) = r each.
+#[test]
+fn the_spoked_walkers_orbit_advances_six_chords_and_its_multiplier_is_the_impacts() {
+    use linkdyn::simulate::{Method, PeriodicOptions};
+    use linkdyn::walking::periodic_orbit_with;
+    let walker = Spokes::new();
+    let mut s = settings(1.0);
+    s.run.method = Method::Dopri5(linkdyn::integrate::Dopri5Options {
+        rtol: 1e-11,
+        atol: [1e-13, 1e-11],
+        ..Default::default()
+    });
+    let periodic = PeriodicOptions {
+        theta0: 0.0,
+        period: -TAU,
+        omega_guess: -14.0,
+        tolerance: 1e-11,
+        ..Default::default()
+    };
+    let mut samples = 0;
+    let steady = periodic_orbit_with(&walker, &s, periodic, |_| samples += 1).unwrap();
+    assert!(samples > 10);
+    assert!(steady.orbit.is_stable(), "λ = {}", steady.orbit.multiplier);
+    assert_eq!(steady.switches.len(), SPOKES);
+    assert!(
+        (steady.advance - SPOKES as f64 * SPOKE).abs() < 1e-9,
+        "{}",
+        steady.advance
+    );
+    assert!(steady.frame_speed > 0.0);
+    let kept: f64 = steady
+        .switches
+        .iter()
+        .map(|sw| {
+            let pose = walker
+                .stand(sw.from, sw.theta, 0.0, None)
+                .unwrap()
+                .solve_new(sw.theta)
+                .unwrap();
+            let eom = walker
+                .eom(walker.stand(sw.from, sw.theta, 0.0, None).unwrap())
+                .unwrap();
+            let before = 0.5 * eom.inertia_terms(&pose).0 * sw.omega.0 * sw.omega.0;
+            1.0 - sw.energy_lost / before
+        })
+        .product();
+    let lambda = steady.orbit.multiplier;
+    assert!((lambda - kept).abs() < 1e-5, "λ {lambda} vs Π κ {kept}");
+    // On the orbit the drive's work over the turn is what the impacts take.
+    let work = TORQUE * TAU;
+    assert!(
+        (steady.impact_loss - work).abs() < 1e-7 * work,
+        "{} vs {work}",
+        steady.impact_loss
+    );
 }

@@ -2,12 +2,10 @@
 //! cycle (one crank turn), with its multiplier and the time to reach it from rest.
 
 use super::walk::walk_settings;
-use crate::quadruped::{Machine, Walk, WalkOptions};
-use crate::simulate::{
-    phases_periodic_orbit, phases_settling_time, PeriodicOptions, PeriodicOrbit,
-};
-use crate::walking::WalkPhases;
-use crate::{Error, Result};
+use crate::quadruped::{Machine, Switch, Walk, WalkOptions};
+use crate::simulate::{PeriodicOptions, PeriodicOrbit};
+use crate::walking;
+use crate::Result;
 use std::f64::consts::TAU;
 
 /// Most crank turns [`Machine::settling_time`] iterates before giving up.
@@ -37,7 +35,7 @@ impl Machine {
     /// The steady walk under `options` (drive, slope, impact law, integrator and rtol) as
     /// the periodic orbit of the crank through θ₀ = `options.theta0` over one forward turn,
     /// Θ = −2π: the fixed point of the return map θ̇₀ ↦ θ̇ one turn later, by
-    /// [`phases_periodic_orbit`] on the exact walk (each period starts on the foot the
+    /// [`walking::periodic_orbit_with`] on the exact walk (each period starts on the foot the
     /// geometry gives at θ₀; the support cycle of arrangements A and B is one turn), with
     /// its multiplier λ. `guess` is the first θ̇₀ (rad/s, negative forward); `tolerance`
     /// the Newton tolerance on |P(θ̇₀) − θ̇₀|/|θ̇₀|. The multiplier is a difference
@@ -45,7 +43,7 @@ impl Machine {
     /// 1e-10 for 4–5 digits.
     ///
     /// # Errors
-    /// As [`phases_periodic_orbit`] and [`Machine::walk`]; [`Error::Stalled`] when the
+    /// As [`walking::periodic_orbit_with`] and [`Machine::walk`]; [`Error::Stalled`](crate::Error::Stalled) when the
     /// machine stalls in double support before the turn ends (arrangement C);
     /// [`Error::InvalidParameter`] when the support at the end of the turn is not the one
     /// it started on (a support cycle longer than a turn).
@@ -65,78 +63,54 @@ impl Machine {
         guess: f64,
         tolerance: f64,
     ) -> Result<WalkOrbit> {
-        let theta0 = options.theta0;
+        let walker = self.walker(options);
         let periodic = PeriodicOptions {
-            theta0,
+            theta0: options.theta0,
             period: -TAU,
             omega_guess: guess,
             tolerance,
             ..Default::default()
         };
-        let walker = self.walker(options);
-        let settings = walk_settings(options);
-        let crank = phases_periodic_orbit(
-            || WalkPhases::new(&walker, &settings),
-            &settings.run,
-            super::walk::walk_books(options),
-            periodic,
-        )?;
-        let walk = self.walk(&WalkOptions {
-            omega0: crank.omega0,
-            duration: crank.period_time,
-            ..*options
-        })?;
-        let start = self.support_leg(theta0)?;
-        let (end, foot_x) = walk
-            .switches
-            .last()
-            .map_or((start, 0.0), |s| (s.to, s.foot_x));
-        if end != start {
-            return Err(Error::InvalidParameter {
-                item: format!(
-                    "walk orbit: support at the end of the turn ({} after {} switches; \
-                     started on {})",
-                    end.abbreviation(),
-                    walk.switches.len(),
-                    start.abbreviation()
-                ),
-                value: theta0,
-                reason: "the support cycle is not one crank turn from this θ₀",
-            });
-        }
-        let x0 = self.frame_pose(start, theta0, 0.0)?.origin.x;
-        let x1 = self.frame_pose(end, theta0 - TAU, foot_x)?.origin.x;
-        let advance = x1 - x0;
+        let mut samples = Vec::new();
+        let steady =
+            walking::periodic_orbit_with(&walker, &walk_settings(options), periodic, |r| {
+                if let walking::Record::Sample { walk, run, pose } = r {
+                    samples.push(walker.sample(walk, run, pose));
+                }
+            })?;
+        let summary = steady.summary;
         Ok(WalkOrbit {
-            advance,
-            carriage_speed: advance / crank.period_time,
-            impact_loss: walk.switches.iter().map(|s| s.energy_lost).sum(),
-            crank,
-            walk,
+            advance: steady.advance,
+            carriage_speed: steady.frame_speed,
+            impact_loss: steady.impact_loss,
+            walk: Walk {
+                samples,
+                switches: steady.switches.iter().map(Switch::from).collect(),
+                energy_balance_error: summary.energy_balance_error,
+                loop_residual: summary.loop_residual,
+                steps: summary.steps,
+                stalled: summary.stalled,
+            },
+            crank: steady.orbit,
         })
     }
 
     /// The time a walk from `options.omega0` (0: from rest) at the orbit's θ₀ takes to come
     /// within `tolerance` of `orbit` (the return map iterated one crank turn at a time,
-    /// [`phases_settling_time`]), s; typically `tolerance` is 1e-3.
+    /// [`walking::settling_time`]), s; typically `tolerance` is 1e-3.
     ///
     /// # Errors
-    /// As [`phases_settling_time`], after [`MAX_SETTLING_TURNS`] turns.
+    /// As [`walking::settling_time`], after [`MAX_SETTLING_TURNS`] turns.
     pub fn settling_time(
         &self,
         options: &WalkOptions,
         orbit: &WalkOrbit,
         tolerance: f64,
     ) -> Result<f64> {
-        let walker = self.walker(options);
-        let mut settings = walk_settings(options);
-        settings.start.theta = orbit.crank.theta0;
-        phases_settling_time(
-            || WalkPhases::new(&walker, &settings),
-            &settings.run,
-            super::walk::walk_books(options),
+        walking::settling_time(
+            &self.walker(options),
+            &walk_settings(options),
             &orbit.crank,
-            options.omega0,
             tolerance,
             MAX_SETTLING_TURNS,
         )

@@ -9,9 +9,7 @@ use crate::kinematics::Configuration;
 use crate::linkage::{BodyId, PlanarLinkage};
 use crate::math::Vec2;
 use crate::quadruped::{bodies, Leg, Machine};
-use crate::simulate::{
-    Bookkeeping, EventStorage, InitialState, Method, SimulationOptions, WorkBooking,
-};
+use crate::simulate::{InitialState, Method, Sample, SimulationOptions, WorkBooking};
 use crate::walking::{self, Foot, Ground, WalkSettings, Walker, Wheel};
 use crate::{Error, Result};
 
@@ -272,6 +270,35 @@ impl Walker for HorseWalker<'_> {
     }
 }
 
+impl HorseWalker<'_> {
+    /// The wooden horse's sample from the walking layer's `walk`, the driver's `run` (the
+    /// drive's work is its load 0) and the pose solved at it.
+    pub(super) fn sample(
+        &self,
+        walk: &walking::WalkSample,
+        run: &Sample,
+        pose: &Configuration,
+    ) -> WalkSample {
+        WalkSample {
+            t: walk.t,
+            theta: walk.theta,
+            omega: walk.omega,
+            alpha: walk.alpha,
+            support: Leg::ALL[walk.support],
+            crank_axis: walk.frame_origin,
+            carriage_velocity: walk.frame_velocity,
+            carriage_acceleration: walk.frame_acceleration,
+            pitch: walk.pitch,
+            feet: Leg::ALL.map(|leg| self.feet[leg.index()].point.kinematics(pose).position),
+            foot_force: walk.foot_force,
+            wheel_force: walk.wheel_force,
+            kinetic: walk.kinetic,
+            potential: walk.potential,
+            drive_work: run.work[0],
+        }
+    }
+}
+
 impl From<&walking::Switch> for Switch {
     fn from(s: &walking::Switch) -> Self {
         Switch {
@@ -462,26 +489,10 @@ impl Machine {
         let walker = self.walker(options);
         let mut drive_work = 0.0;
         let walked = walking::walk_with(&walker, &walk_settings(options), |r| match r {
-            walking::Record::Sample { walk: s, run, pose } => {
-                drive_work = run.work[0];
-                sink(WalkRecord::Sample(&WalkSample {
-                    t: s.t,
-                    theta: s.theta,
-                    omega: s.omega,
-                    alpha: s.alpha,
-                    support: Leg::ALL[s.support],
-                    crank_axis: s.frame_origin,
-                    carriage_velocity: s.frame_velocity,
-                    carriage_acceleration: s.frame_acceleration,
-                    pitch: s.pitch,
-                    feet: Leg::ALL
-                        .map(|leg| walker.feet[leg.index()].point.kinematics(pose).position),
-                    foot_force: s.foot_force,
-                    wheel_force: s.wheel_force,
-                    kinetic: s.kinetic,
-                    potential: s.potential,
-                    drive_work,
-                }));
+            walking::Record::Sample { walk, run, pose } => {
+                let s = walker.sample(walk, run, pose);
+                drive_work = s.drive_work;
+                sink(WalkRecord::Sample(&s));
             }
             walking::Record::Switch(s) => sink(WalkRecord::Switch(&s.into())),
         })?;
@@ -506,21 +517,13 @@ pub(super) fn walk_settings(options: &WalkOptions) -> WalkSettings {
         },
         impact: options.impact,
         run: walk_run_options(options),
-        work: walk_books(options).work,
-        start: InitialState::new(options.theta0, options.omega0),
-    }
-}
-
-/// The driver's books of a walk: the work booked exactly (drive and gravity have a
-/// closed-form work) unless there is bearing friction, by quadrature then; events streamed.
-pub(super) fn walk_books(options: &WalkOptions) -> Bookkeeping {
-    Bookkeeping {
+        // Drive and gravity have a closed-form work; the bearing friction has none.
         work: if options.bearing_friction == 0.0 {
             WorkBooking::Exact
         } else {
             WorkBooking::Quadrature
         },
-        events: EventStorage::Streamed,
+        start: InitialState::new(options.theta0, options.omega0),
     }
 }
 

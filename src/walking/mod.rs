@@ -11,6 +11,7 @@
 
 mod contact;
 pub mod jansen;
+mod orbit;
 mod run;
 mod tables;
 mod walker;
@@ -18,6 +19,7 @@ mod walker;
 pub use contact::{
     ground_forces, landing, undoes, GroundForces, ImpactLaw, Landing, Wheel, CHATTER_WINDOW,
 };
+pub use orbit::{periodic_orbit_with, settling_time, WalkOrbit};
 pub use run::{
     walk, walk_with, Record, Switch, Walk, WalkPhases, WalkSample, WalkSettings, WalkSummary,
 };
