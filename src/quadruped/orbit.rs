@@ -45,7 +45,7 @@ impl Machine {
     /// # Errors
     /// As [`walking::periodic_orbit_with`] and [`Machine::walk`]; [`Error::Stalled`](crate::Error::Stalled) when the
     /// machine stalls in double support before the turn ends (arrangement C);
-    /// [`Error::InvalidParameter`] when the support at the end of the turn is not the one
+    /// [`Error::InvalidParameter`](crate::Error::InvalidParameter) when the support at the end of the turn is not the one
     /// it started on (a support cycle longer than a turn).
     ///
     /// # Example
