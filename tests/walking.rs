@@ -91,10 +91,13 @@ impl Walker for Spokes {
         from: Option<&Configuration>,
     ) -> linkdyn::Result<PlanarLinkage> {
         let tip = rotate(theta, spoke_local(support));
-        let pitch = pitch_on(tip).ok_or(Error::InvalidParameter {
-            item: format!("spoke {support}: stand"),
-            value: theta,
-            reason: "the tip is within a wheel radius of the axle",
+        // A tip within a wheel radius of the axle cannot stand: the trait's ClosureFailed.
+        let pitch = pitch_on(tip).ok_or(Error::ClosureFailed {
+            theta,
+            loop_index: 0,
+            residual: RADIUS - (AXLE - tip).norm(),
+            iterations: 0,
+            joints: Vec::new(),
         })?;
         let origin = Vec2::new(foot_x, 0.0) - rotate(pitch, tip);
         let wheel_angle = from.map_or(0.0, |c| c.body(WHEEL).angle);

@@ -90,6 +90,7 @@ pub struct WalkSample {
 /// What [`walk_with`] hands its sink, in time order. A support change at time t comes after
 /// the samples before t and before a sample at t (which belongs to the new support).
 #[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
 pub enum Record<'a> {
     /// A sample, with the driver's sample (energies, work per load in the order of the
     /// walker's loads, gravity last) and the pose solved at it.
