@@ -2,13 +2,23 @@
 //! [`add_jansen_leg`] as in his drawings (hip pivot a behind and l below the crank axis),
 //! against a position analysis written here from the letters alone (five circle
 //! intersections, no law of cosines, no `JansenDimensions`), and against the joint
-//! coordinates of an independent reproduction (GIBBON's `DEMO_Jansen_linkage_animation_01`).
+//! coordinates of an independent reproduction (GIBBON's `DEMO_Jansen_linkage_animation_01`);
+//! and the cart of `examples/strandbeest` walking on the walking layer: its assumed masses
+//! where they belong, the energy books of a walk from rest, the steady walk's multiplier
+//! against the impacts' energy ratio, and a third of a crank turn as the support cycle.
 use linkdyn::linkage::{BodyId, PlanarBuilder, PlanarLinkage};
 use linkdyn::walking::jansen::{
     add_jansen_leg, JansenLegLinks, JansenLetters, LegMirror, LegMount,
 };
-use linkdyn::{Error, Linkage, Vec2};
-use std::f64::consts::{FRAC_PI_2, TAU};
+use linkdyn::walking::{walk, Walker};
+use linkdyn::{cross_inertia, Error, Linkage, Vec2};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+#[allow(dead_code)]
+#[path = "../examples/strandbeest/cart.rs"]
+mod cart;
+
+use cart::{Cart, CartWalker};
 
 fn jansen_leg(letters: &JansenLetters) -> (PlanarLinkage, JansenLegLinks) {
     let mut b = PlanarBuilder::new();
@@ -138,4 +148,164 @@ fn letters_that_do_not_close_a_triangle_are_typed_errors() {
         bad.dimensions(),
         Err(Error::InvalidParameter { .. })
     ));
+}
+
+/// The cart's legs carry their bars: each bar's two ends keep their coordinates in the
+/// link that carries its mass over a crank turn (a bar put on the wrong link would not),
+/// the bars of a leg add up to Jansen's ten leg letters, and the whole cart weighs what
+/// the assumptions add up to, computed here from the letters.
+#[test]
+fn the_carts_assumed_masses_ride_on_their_links() {
+    let letters = JansenLetters::HOLY_NUMBERS;
+    let cart = Cart::new(&letters).unwrap();
+    let reference = cart.linkage.solve_new(0.0).unwrap();
+    let mut cfg = cart.linkage.configuration();
+    for k in 1..=36 {
+        let theta = -TAU * k as f64 / 36.0;
+        cart.linkage.solve(theta, &mut cfg).unwrap();
+        for leg in &cart.legs {
+            for (link, bars) in leg.links.iter().zip(cart::leg_bars(leg)) {
+                for (p, q) in bars {
+                    for end in [p, q] {
+                        let at0 = cart::local_in(&reference, *link, end);
+                        let now = cart::local_in(&cfg, *link, end);
+                        assert!((at0 - now).norm() < 1e-12, "θ = {theta}: {at0} vs {now}");
+                    }
+                }
+            }
+        }
+    }
+    let l = &letters;
+    let leg_letters = l.b + l.c + l.d + l.e + l.f + l.g + l.h + l.i + l.j + l.k;
+    for leg in &cart.legs {
+        let bars: f64 = cart::leg_bars(leg)
+            .iter()
+            .flatten()
+            .map(|(p, q)| {
+                (p.kinematics(&reference).position - q.kinematics(&reference).position).norm()
+            })
+            .sum();
+        assert!(
+            (bars - leg_letters).abs() < 1e-12,
+            "{bars} vs {leg_letters}"
+        );
+    }
+    let walker = CartWalker::new(&cart, 0.0).unwrap();
+    let total: f64 = walker.masses().iter().map(|m| m.mass).sum();
+    let tube = cart::PVC_DENSITY * PI * (0.02 * 0.02 - 0.017 * 0.017) / 4.0;
+    let wheel = cart::PLYWOOD_DENSITY * PI * 0.25 * 0.25 * cart::WHEEL_THICKNESS;
+    let expected = tube * 3.0 * (leg_letters + l.m) + cart::FRAME_MASS + wheel;
+    assert!(
+        (total - expected).abs() < 1e-12 * expected,
+        "{total} vs {expected}"
+    );
+}
+
+/// Drive torque of the cart's walks in the tests, N·m (the example's).
+const TORQUE: f64 = 1.5;
+/// The walks' start, mid-support: θ₀ = −60°.
+const THETA0: f64 = -PI / 3.0;
+const RTOL: f64 = 1e-10;
+
+/// A walk from rest on level ground under a constant crank torque T: at every sample the
+/// kinetic and potential energy plus the impact losses so far equal the drive's work
+/// T·(θ₀ − θ), each from the samples and switches (not the run's own balance), within the
+/// integration's error: at most rtol per step of the energies, over all steps. Every
+/// support change under the plastic law loses energy, and the supports take turns
+/// 3 → 1 → 2 → 3 as in the kinematic walk.
+#[test]
+fn the_carts_walk_from_rest_closes_its_energy_books() {
+    let cart = Cart::new(&JansenLetters::HOLY_NUMBERS).unwrap();
+    let walker = CartWalker::new(&cart, TORQUE).unwrap();
+    let w = walk(
+        &walker,
+        &cart::settings(0.0, (THETA0, 0.0), (2.5, 1e-3), RTOL),
+    )
+    .unwrap();
+    assert!(w.switches.len() >= 4, "{} switches", w.switches.len());
+    for (k, s) in w.switches.iter().enumerate() {
+        assert!(s.energy_lost > 0.0, "{s:?}");
+        assert_eq!((s.from, s.to), ((k + 2) % 3, k % 3), "{s:?}");
+    }
+    let first = &w.samples[0];
+    let last = w.samples.last().unwrap();
+    let drive = TORQUE * (THETA0 - last.theta);
+    let bound = w.summary.steps as f64 * RTOL * drive;
+    let mut worst = 0.0f64;
+    for s in &w.samples {
+        let lost: f64 = w
+            .switches
+            .iter()
+            .filter(|c| c.t <= s.t)
+            .map(|c| c.energy_lost)
+            .sum();
+        let books =
+            s.kinetic + (s.potential - first.potential) + lost - TORQUE * (THETA0 - s.theta);
+        worst = worst.max(books.abs());
+    }
+    assert!(worst < bound, "{worst} J vs {bound} J");
+    assert!(last.kinetic > 0.05 * drive, "{} of {drive}", last.kinetic);
+}
+
+/// The steady level walk over one support (a third of a turn): with loads that depend on
+/// θ alone the kinetic energy after a period is an affine map of that before, of slope κ,
+/// the share the period's one plastic impact keeps, so λ = κ; κ = I_js²/(I_j·I_s) here
+/// from the two support linkages' poses at the switch's crank angle (geometry only). On
+/// the orbit the drive's work per period, T·2π/3, is the impact's loss, within the energy
+/// error of a period (about 300 steps at rtol 1e-10 of an 80 J kinetic energy: < 1e-6 of
+/// the 3 J). The legs are identical and 120° apart, so the orbit over a whole turn is the
+/// same: θ̇₀* again, λ cubed.
+#[test]
+fn the_carts_steady_walk_is_periodic_in_a_third_of_a_turn_with_lambda_kappa() {
+    let cart = Cart::new(&JansenLetters::HOLY_NUMBERS).unwrap();
+    let walker = CartWalker::new(&cart, TORQUE).unwrap();
+    let s = cart::settings(0.0, (THETA0, 0.0), (1.0, 1e-3), RTOL);
+    let third = cart::orbit(&walker, &s, -TAU / 3.0, -3.0, 1e-12).unwrap();
+    assert!(third.is_stable(), "λ = {}", third.multiplier);
+    let t = third.period_time;
+    let along = walk(
+        &walker,
+        &cart::settings(0.0, (THETA0, third.omega0), (t, t / 100.0), RTOL),
+    )
+    .unwrap();
+    assert_eq!(along.switches.len(), 1, "{:?}", along.switches);
+    let sw = &along.switches[0];
+    let before = walker
+        .stand(sw.from, sw.theta, 0.0, None)
+        .unwrap()
+        .solve_new(sw.theta)
+        .unwrap();
+    let after = walker
+        .stand(sw.to, sw.theta, sw.foot_x, Some(&before))
+        .unwrap()
+        .solve_new(sw.theta)
+        .unwrap();
+    let m = walker.masses();
+    let kappa = cross_inertia(m, &before, &after).powi(2)
+        / (cross_inertia(m, &before, &before) * cross_inertia(m, &after, &after));
+    assert!(kappa < 1.0);
+    assert!(
+        (third.multiplier - kappa).abs() < 1e-5,
+        "λ = {}, κ = {kappa}",
+        third.multiplier
+    );
+    let work = TORQUE * TAU / 3.0;
+    assert!(
+        (sw.energy_lost - work).abs() < 1e-6 * work,
+        "{} vs {work}",
+        sw.energy_lost
+    );
+    let turn = cart::orbit(&walker, &s, -TAU, third.omega0, 1e-12).unwrap();
+    assert!(
+        (turn.omega0 - third.omega0).abs() < 1e-7 * third.omega0.abs(),
+        "{} vs {}",
+        turn.omega0,
+        third.omega0
+    );
+    assert!(
+        (turn.multiplier - third.multiplier.powi(3)).abs() < 1e-5,
+        "{} vs {}³",
+        turn.multiplier,
+        third.multiplier
+    );
 }

@@ -1,101 +1,47 @@
 //! A Strandbeest cart: Theo Jansen's legs, with his published dimensions (the "holy
-//! numbers"), on one crank, and a wheel on the frame; the kinematics of one crank turn,
-//! from the public API only.
+//! numbers"), on one crank, and a wheel on the frame; the kinematics of one crank turn and
+//! the dynamics on the walking layer, from the public API only.
 //!
 //! `cargo run --release --example strandbeest` prints the foot path's flat stroke and lift,
 //! the support sequence (which foot carries the cart with the wheel), the advance per
 //! crank turn, the frame's bob and pitch, and the static critical downhill slope with the
-//! mass at a point of the frame (legs massless), and writes into `target/strandbeest/`:
+//! mass at a point of the frame (legs massless); then, with assumed masses (`cart.rs`),
+//! the gravity moment over the support cycle (the critical slope, the torque that starts
+//! the cart), the steady level walk under a constant crank torque as a periodic orbit
+//! (over one support and over one turn), the walk from rest, and the steady walk down a
+//! slope without drive (`dynamics.rs`). It writes into `target/strandbeest/`:
 //! `foot_path.csv` (one leg's foot in the frame over a turn), `gait.csv` (support foot,
 //! pitch, crank-axis height and position over a turn), `legs.svg` (the legs animated in
-//! the frame, the three foot paths traced) and `walk.svg` (the cart walking one turn on
-//! level ground, the support foot marked).
+//! the frame, the three foot paths traced), `walk.svg` (the kinematic walk of one turn on
+//! level ground, the support foot marked) and `walk_dynamic.svg` (the walk from rest under
+//! the drive, 8 s in real time).
 //!
 //! The cart: three legs on one crank with crank pins 120° apart (a three-throw
-//! crankshaft, as Strandbeests are commonly built; docs/walkers.md argues it), all on the same side of the crank (hip pivots D a = 38 cm ahead of and
-//! l = 7.8 cm below the crank axis), and a wheel behind. The frame rests on the wheel and
-//! one foot, the support rule of the wooden horse (DESIGN §3): the support foot is the one
-//! whose line tangent to the wheel from below has every other foot above it. The walking
-//! layer's dynamics (drive torque, slope, critical slope with masses) will run on the same
-//! [`Cart`] description once it exists; until then this is geometry alone.
+//! crankshaft, as Strandbeests are commonly built; docs/walkers.md argues it), all on the
+//! same side of the crank (hip pivots D a = 38 cm ahead of and l = 7.8 cm below the crank
+//! axis), and a wheel behind. The frame rests on the wheel and one foot, the support rule
+//! of the wooden horse (DESIGN §3): the support foot is the one whose line tangent to the
+//! wheel from below has every other foot above it. The kinematic walk here uses that rule
+//! with the frame as the ground body; the dynamic walk is the walking layer's, on the
+//! cart as a `Walker` (`cart::CartWalker`: a floating frame standing on one foot and the
+//! wheel), whose touch-downs happen where that rule changes the support.
 
+mod cart;
+mod dynamics;
+
+use cart::{support, tangent_angle, Cart, PHASES, WHEEL_AXLE, WHEEL_RADIUS};
 use linkdyn::draw::{AnimationOptions, BodyShape, Camera, Disc, Drawing, Frame, GroundLine, Pose};
-use linkdyn::linkage::{BodyId, PlanarBuilder, PlanarLinkage};
-use linkdyn::walking::jansen::{
-    add_jansen_leg, JansenLegLinks, JansenLetters, LegMirror, LegMount,
-};
+use linkdyn::walking::jansen::JansenLetters;
 use linkdyn::{rotate, Configuration, Linkage, Vec2};
 use std::f64::consts::TAU;
 use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-/// Crank phases of the three legs, rad (a three-throw crankshaft).
-const PHASES: [f64; 3] = [0.0, TAU / 3.0, 2.0 * TAU / 3.0];
-/// Wheel axle in the frame (crank axis at the origin), m: behind the crank and so low that
-/// the wheel's bottom is at the height of the feet's flat stroke (the frame rides level).
-const WHEEL_AXLE: Vec2 = Vec2::new(-0.55, -0.668);
-/// Wheel radius, m.
-const WHEEL_RADIUS: f64 = 0.25;
 /// Samples per crank turn.
 const SAMPLES: usize = 3600;
 /// Tolerances (m) above the lowest foot height that count as the flat part of the path.
 const FLAT_TOLERANCES: [f64; 3] = [0.005, 0.01, 0.02];
-
-/// The cart's linkage with the frame as the ground body (frame coordinates), and its legs.
-struct Cart {
-    linkage: PlanarLinkage,
-    legs: Vec<JansenLegLinks>,
-}
-
-impl Cart {
-    fn new(letters: &JansenLetters) -> linkdyn::Result<Self> {
-        let dims = letters.dimensions()?;
-        let mut b = PlanarBuilder::new();
-        let crank = b.body("crank", 0.0);
-        let axle = b.revolute(BodyId::GROUND, Vec2::zeros(), crank, Vec2::zeros());
-        let mut legs = Vec::new();
-        for (k, phase) in PHASES.iter().enumerate() {
-            let label = format!("leg {} ", k + 1);
-            let mount = LegMount {
-                frame: BodyId::GROUND,
-                crank,
-                mirror: LegMirror::AsGiven,
-                crank_phase: *phase,
-                frame_angle: 0.0,
-                hip_angle: letters.hip_angle(),
-                label: &label,
-            };
-            legs.push(add_jansen_leg(&mut b, &dims, &mount, 0.0)?);
-        }
-        b.input(axle, 0.0);
-        Ok(Self {
-            linkage: b.build()?,
-            legs,
-        })
-    }
-
-    fn feet(&self, cfg: &Configuration) -> Vec<Vec2> {
-        self.legs
-            .iter()
-            .map(|l| l.foot.kinematics(cfg).position)
-            .collect()
-    }
-}
-
-/// Angle (rad, frame coordinates) of the line through `foot` tangent to the wheel from
-/// below: the ground line if this foot supports.
-fn tangent_angle(foot: Vec2) -> f64 {
-    let d = foot - WHEEL_AXLE;
-    d.y.atan2(d.x) + (WHEEL_RADIUS / d.norm()).asin()
-}
-
-/// The support foot: its tangent line leaves every other foot above it.
-fn support(feet: &[Vec2]) -> usize {
-    (0..feet.len())
-        .min_by(|&i, &j| tangent_angle(feet[i]).total_cmp(&tangent_angle(feet[j])))
-        .unwrap_or(0)
-}
 
 /// One sample of the kinematic walk: crank turn τ = −θ (rad), support foot, and the
 /// frame's pose in the world (origin = crank axis, m; pitch, rad).
@@ -396,8 +342,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print_figures(&walk)?;
     write_csv(&dir, &walk.samples)?;
     write_pictures(&dir, &cart, &walk.samples)?;
+    let turns: Vec<f64> = walk.switches.iter().map(|s| s.0).collect();
+    dynamics::run(&dir, &cart, &turns)?;
     println!(
-        "wrote {}: foot_path.csv, gait.csv, legs.svg, walk.svg",
+        "wrote {}: foot_path.csv, gait.csv, legs.svg, walk.svg, walk_dynamic.svg",
         dir.display()
     );
     Ok(())
