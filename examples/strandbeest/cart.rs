@@ -229,6 +229,17 @@ impl<'c> CartWalker<'c> {
     pub fn masses(&self) -> &[MassProperties] {
         &self.masses
     }
+
+    /// The same cart with every body but the frame massless (a check against the
+    /// kinematic critical slope of a point mass on the frame).
+    pub fn frame_only(mut self) -> Self {
+        for (k, m) in self.masses.iter_mut().enumerate() {
+            if k != self.bodies.frame.0 {
+                *m = MassProperties::massless();
+            }
+        }
+        self
+    }
 }
 
 /// The frame's pitch (rad) and crank-axis position (m) with `foot` (in the frame) on the

@@ -188,6 +188,12 @@ pub fn run(dir: &Path, cart: &Cart, switch_turns: &[f64]) -> Res<()> {
         "gravity moment at rest over the support cycle ({} crank angles + both feet at each of the {} support changes): level ground resists forward walking by up to {start:.4} N·m (the smallest drive torque that starts the cart at every crank angle); critical downhill slope {:.3}° (binding at θ = {:.2}°)",
         moments.len(), switch_turns.len(), gamma_c.to_degrees(), at.to_degrees()
     );
+    let frame_only = CartWalker::new(cart, 0.0)?.frame_only();
+    let (gamma_f, _) = critical_slope(&scan(cart, &frame_only, switch_turns)?)?;
+    println!(
+        "  the same scan with only the frame's mass (legs, crank and wheel massless): {:.3}° (the kinematic figure for a point mass there: above)",
+        gamma_f.to_degrees()
+    );
 
     let driven = CartWalker::new(cart, DRIVE_TORQUE)?;
     let level = |omega| settings(0.0, (THETA0, omega), (1.0, 1e-3), RTOL);
