@@ -5,7 +5,8 @@
 //! coordinates of an independent reproduction (GIBBON's `DEMO_Jansen_linkage_animation_01`);
 //! and the cart of `examples/strandbeest` walking on the walking layer: its assumed masses
 //! where they belong, the energy books of a walk from rest, the steady walk's multiplier
-//! against the impacts' energy ratio, and a third of a crank turn as the support cycle.
+//! against the impacts' energy ratio, a third of a crank turn as the support cycle, and the
+//! critical slope.
 use linkdyn::linkage::{BodyId, PlanarBuilder, PlanarLinkage};
 use linkdyn::walking::jansen::{
     add_jansen_leg, JansenLegLinks, JansenLetters, LegMirror, LegMount,
@@ -17,6 +18,9 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 #[allow(dead_code)]
 #[path = "../examples/strandbeest/cart.rs"]
 mod cart;
+#[allow(dead_code)]
+#[path = "../examples/strandbeest/slope.rs"]
+mod slope;
 
 use cart::{Cart, CartWalker};
 
@@ -308,4 +312,48 @@ fn the_carts_steady_walk_is_periodic_in_a_third_of_a_turn_with_lambda_kappa() {
         turn.multiplier,
         third.multiplier
     );
+}
+
+/// The critical slope from the scan's two gravity moments (level and along the line,
+/// combined as cos γ·M₀ + sin γ·M₁) against the walk's own gravity on a slope
+/// (`Ground::load`) on every fifth crank angle of the scan's turn, each on its support foot: 0.01°
+/// above γ_c the cart at rest accelerates forward (θ̈ < 0) at all of them, 0.01° below it
+/// backward at the binding one (the scan here without the touch-down angles, so the binding
+/// one is a grid angle); and with the masses the legs add, γ_c lies above the
+/// frame-only figure.
+#[test]
+fn the_critical_slope_is_where_gravity_drives_at_every_crank_angle() {
+    let cart = Cart::new(&JansenLetters::HOLY_NUMBERS).unwrap();
+    let walker = CartWalker::new(&cart, 0.0).unwrap();
+    // The crank-angle grid alone (no support-change angles): the binding angle is on it.
+    let moments = slope::scan(&cart, &walker, &[]).unwrap();
+    let (gamma_c, binding) = slope::critical_slope(&moments).unwrap();
+    let accel = |gamma: f64, theta: f64| {
+        let frame = cart.linkage.solve_new(theta).unwrap();
+        let s = cart::support(&cart.feet(&frame));
+        let ground = linkdyn::walking::Ground {
+            slope: gamma,
+            ..Default::default()
+        };
+        let l = walker.stand(s, theta, 0.0, None).unwrap();
+        let eom = walker
+            .eom(l)
+            .unwrap()
+            .with_load(ground.load().unwrap())
+            .unwrap();
+        let mut cfg = eom.linkage().solve_new(theta).unwrap();
+        eom.terms(0.0, theta, 0.0, &mut cfg).unwrap().acceleration
+    };
+    let d = 0.01f64.to_radians();
+    for k in 0..720 {
+        let theta = -TAU * k as f64 / 720.0;
+        let a = accel(gamma_c + d, theta);
+        assert!(a < 0.0, "θ = {theta}: θ̈ = {a} at γ_c + 0.01°");
+    }
+    let a = accel(gamma_c - d, binding);
+    assert!(a > 0.0, "θ̈ = {a} at γ_c − 0.01°, θ = {binding}");
+    let frame_only = CartWalker::new(&cart, 0.0).unwrap().frame_only();
+    let (gamma_f, _) =
+        slope::critical_slope(&slope::scan(&cart, &frame_only, &[]).unwrap()).unwrap();
+    assert!(gamma_c > gamma_f, "{gamma_c} vs {gamma_f}");
 }

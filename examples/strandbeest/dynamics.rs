@@ -3,11 +3,12 @@
 //! periodic orbit, the walk from rest, the downhill walk without drive, and an animated
 //! SVG of the walk from rest.
 
-use crate::cart::{orbit, settings, support, Cart, CartWalker};
+use crate::cart::{orbit, settings, Cart, CartWalker};
+use crate::slope::{critical_slope, scan};
 use linkdyn::draw::{AnimationOptions, Camera, Drawing, Frame};
 use linkdyn::simulate::{phases_settling_time, Bookkeeping, EventStorage, PeriodicOrbit};
 use linkdyn::walking::{walk, walk_with, Record, Walk, WalkPhases, Walker};
-use linkdyn::{Configuration, GeneralisedEom, Gravity, Linkage, PlanarLinkage, Vec2};
+use linkdyn::Linkage;
 use std::f64::consts::TAU;
 use std::fmt::Write as _;
 use std::fs;
@@ -22,96 +23,8 @@ pub const THETA0: f64 = -TAU / 6.0;
 pub const DRIVE_TORQUE: f64 = 1.5;
 /// Relative tolerance of the walks' integration.
 pub const RTOL: f64 = 1e-10;
-/// Crank samples per turn of the gravity-moment scan (and each support change evaluated
-/// on both feet at its exact crank angle).
-pub const SCAN_SAMPLES: usize = 3600;
 /// How far above the critical slope the downhill walk runs, rad.
 pub const DOWNHILL_MARGIN: f64 = 0.5 * std::f64::consts::PI / 180.0;
-/// Gravity, m/s² (the walking layer's default).
-const G: f64 = 9.81;
-
-/// The gravity moment about the crank at rest (N·m, generalised, θ the crank angle
-/// relative to the frame) at one crank angle of the scan: `level` under gravity on level
-/// ground, (0, −g); `along` under a gravity (g, 0) along the ground line. On a slope γ the
-/// moment is cos γ·level + sin γ·along (gravity is linear in g⃗).
-struct Moment {
-    theta: f64,
-    level: f64,
-    along: f64,
-}
-
-/// The gravity moments over one crank turn on the support foot of each crank angle:
-/// [`SCAN_SAMPLES`] crank angles and, at each support change (`switch_turns`, turn = −θ,
-/// rad), the moment on both feet.
-fn scan(cart: &Cart, walker: &CartWalker<'_>, switch_turns: &[f64]) -> Res<Vec<Moment>> {
-    let mut out = Vec::new();
-    let eom_on = |support: usize, theta: f64| -> Res<[GeneralisedEom<PlanarLinkage>; 2]> {
-        let l = walker.stand(support, theta, 0.0, None)?;
-        let level = walker.eom(l.clone())?.with_load(Gravity {
-            g: Vec2::new(0.0, -G),
-        })?;
-        let along = walker.eom(l)?.with_load(Gravity {
-            g: Vec2::new(G, 0.0),
-        })?;
-        Ok([level, along])
-    };
-    let moment = |eoms: &[GeneralisedEom<PlanarLinkage>; 2], cfg: &mut Configuration, theta| {
-        let level = eoms[0].terms(0.0, theta, 0.0, cfg)?.moment;
-        let along = eoms[1].terms_at(0.0, 0.0, cfg)?.moment;
-        Ok::<_, linkdyn::Error>(Moment {
-            theta,
-            level,
-            along,
-        })
-    };
-    let mut frame_cfg = cart.linkage.configuration();
-    let mut current: Option<(usize, [GeneralisedEom<PlanarLinkage>; 2], Configuration)> = None;
-    for k in 0..SCAN_SAMPLES {
-        let theta = -TAU * k as f64 / SCAN_SAMPLES as f64;
-        cart.linkage.solve(theta, &mut frame_cfg)?;
-        let s = support(&cart.feet(&frame_cfg));
-        if current.as_ref().is_none_or(|c| c.0 != s) {
-            let eoms = eom_on(s, theta)?;
-            let cfg = eoms[0].linkage().solve_new(theta)?;
-            current = Some((s, eoms, cfg));
-        }
-        if let Some((_, eoms, cfg)) = current.as_mut() {
-            out.push(moment(eoms, cfg, theta)?);
-        }
-    }
-    for turn in switch_turns {
-        let theta = -turn;
-        for s in 0..walker.feet().len() {
-            let eoms = eom_on(s, theta)?;
-            let mut cfg = eoms[0].linkage().solve_new(theta)?;
-            // Only the two feet on the ground at the change: both at height 0.
-            let heights: Vec<f64> = walker
-                .feet()
-                .iter()
-                .map(|f| f.point.kinematics(&cfg).position.y)
-                .collect();
-            if heights.iter().filter(|h| h.abs() < 1e-9).count() == 2 {
-                out.push(moment(&eoms, &mut cfg, theta)?);
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// The critical downhill slope (rad): the smallest γ with cos γ·M₀ + sin γ·M₁ < 0 (a
-/// moment driving θ down, forward) at every scanned crank angle, γ_c = atan max(M₀/(−M₁));
-/// and the crank angle (rad) where it binds. Requires M₁ < 0 everywhere (gravity along the
-/// line pushes the cart forward at every crank angle).
-fn critical_slope(moments: &[Moment]) -> Res<(f64, f64)> {
-    if let Some(m) = moments.iter().find(|m| m.along >= 0.0) {
-        return Err(format!("gravity along the line does not drive at θ = {}", m.theta).into());
-    }
-    let worst = moments
-        .iter()
-        .max_by(|a, b| (a.level / -a.along).total_cmp(&(b.level / -b.along)))
-        .ok_or("empty scan")?;
-    Ok(((worst.level / -worst.along).atan(), worst.theta))
-}
 
 /// The walk along an orbit: one period from (θ₀, θ̇₀*), sampled every period/600.
 fn along(walker: &CartWalker<'_>, slope: f64, o: &PeriodicOrbit) -> Res<Walk> {

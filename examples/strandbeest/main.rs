@@ -28,6 +28,7 @@
 
 mod cart;
 mod dynamics;
+mod slope;
 
 use cart::{support, tangent_angle, Cart, PHASES, WHEEL_AXLE, WHEEL_RADIUS};
 use linkdyn::draw::{AnimationOptions, BodyShape, Camera, Disc, Drawing, Frame, GroundLine, Pose};
