@@ -13,7 +13,9 @@ use linkdyn::simulate::{
 use linkdyn::walking::jansen::{
     add_jansen_leg, JansenDimensions, JansenLegLinks, JansenLetters, LegMirror, LegMount,
 };
-use linkdyn::walking::{Foot, Ground, ImpactLaw, WalkPhases, WalkSettings, Walker, Wheel};
+use linkdyn::walking::{
+    stance, Foot, FramePose, Ground, ImpactLaw, WalkPhases, WalkSettings, Walker, Wheel,
+};
 use linkdyn::{rotate, Configuration, Linkage, Vec2};
 use std::f64::consts::{PI, TAU};
 
@@ -242,13 +244,6 @@ impl<'c> CartWalker<'c> {
     }
 }
 
-/// The frame's pitch (rad) and crank-axis position (m) with `foot` (in the frame) on the
-/// ground line at x = `foot_x` and the wheel on it.
-pub fn frame_pose(foot: Vec2, foot_x: f64) -> (f64, Vec2) {
-    let pitch = -tangent_angle(foot);
-    (pitch, Vec2::new(foot_x, 0.0) - rotate(pitch, foot))
-}
-
 /// The support linkage on foot `support` at x = `foot_x` (m), assembled at θ (rad) with
 /// the wheel at `wheel_angle` (rad), as the wooden horse's `Machine::linkage` builds it.
 fn build(
@@ -259,7 +254,9 @@ fn build(
     wheel_angle: f64,
 ) -> linkdyn::Result<(PlanarLinkage, StandingBodies)> {
     let feet = cart.feet(&cart.linkage.solve_new(theta)?);
-    let (pitch, origin) = frame_pose(feet[support], foot_x);
+    // The walking layer's stance: the foot at x = foot_x and the wheel on the ground.
+    let FramePose { pitch, origin } =
+        stance(feet[support], WHEEL_AXLE, WHEEL_RADIUS, foot_x, theta)?;
     let mut b = PlanarBuilder::new();
     let frame = b.body("frame", pitch);
     let crank = b.body("crank", pitch + theta);

@@ -3,7 +3,7 @@
 use crate::eom::MassProperties;
 use crate::error::{finite, non_negative, positive, Error};
 use crate::linkage::{BodyId, JointId, PlanarBuilder, PlanarLinkage, Topology};
-use crate::math::{rotate, Vec2};
+use crate::math::Vec2;
 use crate::quadruped::geometry::{LegDimensions, LegPose, LegSide};
 use crate::walking::jansen::{add_jansen_leg, JansenPoser, LegMount};
 use crate::Result;
@@ -195,21 +195,7 @@ pub struct Machine {
     pub mass: MassAssumptions,
 }
 
-/// Pose of the frame in the ground frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FramePose {
-    /// World position of the crank axis A, m.
-    pub origin: Vec2,
-    /// Pitch angle of the frame, rad (counter-clockwise positive).
-    pub pitch: f64,
-}
-
-impl FramePose {
-    /// World position of a frame point, m.
-    pub fn world(&self, p: Vec2) -> Vec2 {
-        self.origin + rotate(self.pitch, p)
-    }
-}
+pub use crate::walking::FramePose;
 
 impl Machine {
     /// A machine from its parts, validated.
@@ -304,29 +290,8 @@ impl Machine {
 
     /// [`Self::frame_pose`] for a support foot already posed in the frame at `foot` (m).
     pub(crate) fn frame_pose_on(&self, foot: Vec2, theta: f64, foot_x: f64) -> Result<FramePose> {
-        finite(|| "frame pose: support foot x".into(), foot_x)?;
-        let d = self.dims.wheel_axle() - foot;
-        let s = self.dims.r11 / d.norm();
-        if !(s.abs() <= 1.0) {
-            return Err(Error::ClosureFailed {
-                theta,
-                loop_index: 0,
-                residual: d.norm() - self.dims.r11,
-                iterations: 0,
-                joints: Vec::new(),
-            });
-        }
-        // R(ψ)d has height r11: |d| sin(ψ + atan2(dy, dx)) = r11, branch near ψ = 0.
-        let phase = d.y.atan2(d.x);
-        let mut pitch = s.asin() - phase;
-        let alt = PI - s.asin() - phase;
-        let wrap = |a: f64| (a + PI).rem_euclid(2.0 * PI) - PI;
-        if wrap(alt).abs() < wrap(pitch).abs() {
-            pitch = alt;
-        }
-        let pitch = wrap(pitch);
-        let origin = Vec2::new(foot_x, 0.0) - rotate(pitch, foot);
-        Ok(FramePose { origin, pitch })
+        let d = &self.dims;
+        crate::walking::stance(foot, d.wheel_axle(), d.r11, foot_x, theta)
     }
 
     /// World heights of the four feet (LF, LR, RF, RR), m, at crank angle θ (rad) with

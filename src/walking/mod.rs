@@ -13,6 +13,7 @@ mod contact;
 pub mod jansen;
 mod orbit;
 mod run;
+mod stance;
 mod tables;
 mod walker;
 
@@ -23,5 +24,6 @@ pub use orbit::{periodic_orbit_with, settling_time, WalkOrbit};
 pub use run::{
     walk, walk_with, Record, Switch, Walk, WalkPhases, WalkSample, WalkSettings, WalkSummary,
 };
+pub use stance::{stance, FramePose};
 pub use tables::{TabulatedWalk, TabulatedWalkSample, WalkTableErrors, WalkTables};
 pub use walker::{Foot, Ground, Walker};
