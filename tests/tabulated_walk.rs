@@ -69,21 +69,21 @@ fn compare(exact: &Walk, tab: &linkdyn::quadruped::TabulatedWalk) -> (f64, f64) 
             "energy lost",
         );
         close(
-            a.carriage_speed.0,
-            b.carriage_speed.0,
-            a.carriage_speed.0.abs(),
+            a.frame_speed.0,
+            b.frame_speed.0,
+            a.frame_speed.0.abs(),
             "carriage speed before",
         );
         close(
-            a.carriage_speed.1,
-            b.carriage_speed.1,
-            a.carriage_speed.0.abs(),
+            a.frame_speed.1,
+            b.frame_speed.1,
+            a.frame_speed.0.abs(),
             "carriage speed after",
         );
         close(
             a.skid_speed,
             b.skid_speed,
-            a.carriage_speed.0.abs(),
+            a.frame_speed.0.abs(),
             "skid speed",
         );
         close(a.foot_x, b.foot_x, 1.0, "foot x (m)");

@@ -65,7 +65,7 @@ proptest! {
             // tell: at both samples and on both sides of any impact in between.
             let impacts = w.switches.iter().filter(|s| s.t > a.t && s.t <= b.t);
             let speed = impacts
-                .flat_map(|s| [s.carriage_speed.0.abs(), s.carriage_speed.1.abs()])
+                .flat_map(|s| [s.frame_speed.0.abs(), s.frame_speed.1.abs()])
                 .fold(a.carriage_velocity.norm().max(b.carriage_velocity.norm()), f64::max);
             // 1 ms apart: no further than that speed allows, with margin.
             prop_assert!(

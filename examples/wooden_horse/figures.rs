@@ -109,13 +109,13 @@ pub fn dynamics(dir: &Path, runs: &Runs, wa: &Walk) -> std::io::Result<()> {
             Figure::new("", "t (s)", "v (m/s)")
                 .line(
                     "ours (touch-downs exact)",
-                    &with_jumps(wa, |s| s.carriage_velocity.x, |sw| sw.carriage_speed),
+                    &with_jumps(wa, |s| s.carriage_velocity.x, |sw| sw.frame_speed),
                 )
                 .scatter(
                     "after a touch-down (impulse)",
                     &wa.switches
                         .iter()
-                        .map(|sw| (sw.t, sw.carriage_speed.1))
+                        .map(|sw| (sw.t, sw.frame_speed.1))
                         .collect::<Vec<_>>(),
                 )
                 .reference(

@@ -78,8 +78,8 @@ fn switches_csv(dir: &Path, w: &Walk) -> std::io::Result<()> {
                 s.to.abbreviation(),
                 s.omega.0,
                 s.omega.1,
-                s.carriage_speed.0,
-                s.carriage_speed.1,
+                s.frame_speed.0,
+                s.frame_speed.1,
                 s.energy_lost,
                 s.skid_speed,
                 s.foot_x

@@ -57,7 +57,7 @@ pub fn study(orbit: &Result<WalkOrbit, linkdyn::Error>, settling: Option<f64>) -
         .walk
         .switches
         .iter()
-        .flat_map(|s| [s.carriage_speed.0, s.carriage_speed.1])
+        .flat_map(|s| [s.frame_speed.0, s.frame_speed.1])
         .fold(range(&turn, |s| s.carriage_velocity.x), |(a, b), x| {
             (a.min(x), b.max(x))
         });

@@ -2,7 +2,7 @@
 //! cycle (one crank turn), with its multiplier and the time to reach it from rest.
 
 use super::walk::walk_settings;
-use crate::quadruped::{Machine, Switch, Walk, WalkOptions};
+use crate::quadruped::{Leg, Machine, Walk, WalkOptions};
 use crate::simulate::{PeriodicOptions, PeriodicOrbit};
 use crate::walking;
 use crate::Result;
@@ -85,7 +85,11 @@ impl Machine {
             impact_loss: steady.impact_loss,
             walk: Walk {
                 samples,
-                switches: steady.switches.iter().map(Switch::from).collect(),
+                switches: steady
+                    .switches
+                    .iter()
+                    .map(|s| s.label(|k| Leg::ALL[k]))
+                    .collect(),
                 energy_balance_error: summary.energy_balance_error,
                 loop_residual: summary.loop_residual,
                 steps: summary.steps,

@@ -12,7 +12,7 @@
 use super::walk::walk_run_options;
 use crate::eom::{TableOptions, TabulatedEom, Torque, TorqueLaw};
 use crate::error::{finite, non_negative, positive};
-use crate::quadruped::{bodies, Drive, Leg, Machine, Switch, WalkIntegrator, WalkOptions};
+use crate::quadruped::{bodies, Drive, Leg, Machine, WalkIntegrator, WalkOptions};
 use crate::simulate::InitialState;
 use crate::walking::{self, Ground, WalkSettings};
 use crate::{Error, Load, Result};
@@ -51,41 +51,16 @@ pub struct WalkTables {
     tables: walking::WalkTables,
 }
 
-/// One output sample of a tabulated walk.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TabulatedWalkSample {
-    /// Time, s.
-    pub t: f64,
-    /// Crank angle relative to the frame, rad.
-    pub theta: f64,
-    /// Crank rate, rad/s.
-    pub omega: f64,
-    /// Crank acceleration, rad/s².
-    pub alpha: f64,
-    /// The support foot.
-    pub support: Leg,
-    /// Kinetic energy ½·I·θ̇² from the table, J.
-    pub kinetic: f64,
-}
+/// One output sample of a tabulated walk, the support foot named by its leg: the walking
+/// layer's [`walking::TabulatedWalkSample`].
+pub type TabulatedWalkSample = walking::TabulatedWalkSample<Leg>;
 
-/// The result of a tabulated walk: the crank state at the output interval and the support
-/// changes, with the same [`Switch`] records as [`Machine::walk`]. Poses, ground forces and
-/// the energy balance are left to the exact path ([`Machine::walk`]), which solves the
+/// The result of a tabulated walk, the feet named by their legs: the walking layer's
+/// [`walking::TabulatedWalk`], the crank state at the output interval and the support
+/// changes, with the same [`Switch`](crate::quadruped::Switch) records as
+/// [`Machine::walk`]. Poses and ground forces are left to the exact path, which solves the
 /// linkage at every sample.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TabulatedWalk {
-    /// Samples at the output interval.
-    pub samples: Vec<TabulatedWalkSample>,
-    /// Support changes, in order.
-    pub switches: Vec<Switch>,
-    /// Integrator steps accepted.
-    pub steps: usize,
-    /// When the machine stalled, s, as [`crate::quadruped::WalkSummary::stalled`]: two feet
-    /// landed together, the plastic impact brought it to rest in double support and the
-    /// drive could lift neither foot; the walk ends there (`None`: it walked the whole
-    /// duration).
-    pub stalled: Option<f64>,
-}
+pub type TabulatedWalk = walking::TabulatedWalk<Leg>;
 
 impl WalkTables {
     /// Builds the tables of `machine` for the drive, gravity and slope of `options` (the
@@ -170,25 +145,10 @@ impl WalkTables {
             work: Default::default(),
             start: InitialState::new(options.theta0, options.omega0),
         };
-        let mut samples = Vec::with_capacity(settings.run.sample_count() as usize);
-        let walk =
-            self.tables
-                .walk_with(support.index(), drive_load(options)?, &settings, |s| {
-                    samples.push(TabulatedWalkSample {
-                        t: s.t,
-                        theta: s.theta,
-                        omega: s.omega,
-                        alpha: s.alpha,
-                        support: Leg::ALL[s.support],
-                        kinetic: s.kinetic,
-                    })
-                })?;
-        Ok(TabulatedWalk {
-            samples,
-            switches: walk.switches.iter().map(Switch::from).collect(),
-            steps: walk.steps,
-            stalled: walk.stalled,
-        })
+        let walk = self
+            .tables
+            .walk(support.index(), drive_load(options)?, &settings)?;
+        Ok(walk.label(|k| Leg::ALL[k]))
     }
 }
 

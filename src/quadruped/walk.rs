@@ -98,28 +98,9 @@ pub enum WalkIntegrator {
     Adams,
 }
 
-/// A support change during a walk.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Switch {
-    /// Time of touch-down, s.
-    pub t: f64,
-    /// Crank angle relative to the frame, rad.
-    pub theta: f64,
-    /// Old support foot.
-    pub from: Leg,
-    /// New support foot.
-    pub to: Leg,
-    /// Crank rate before and after, rad/s.
-    pub omega: (f64, f64),
-    /// Carriage (crank axis) horizontal speed before and after, m/s.
-    pub carriage_speed: (f64, f64),
-    /// Kinetic energy lost, J (negative when the impact law creates energy).
-    pub energy_lost: f64,
-    /// Horizontal ground speed of the new foot just before touch-down (skid), m/s.
-    pub skid_speed: f64,
-    /// Where the new foot lands, m.
-    pub foot_x: f64,
-}
+/// A support change during a walk, the feet named by their legs: the walking layer's
+/// [`walking::Switch`] (the frame's speed is the carriage's, of the crank axis A, m/s).
+pub type Switch = walking::Switch<Leg>;
 
 /// One output sample of a walk.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -295,22 +276,6 @@ impl HorseWalker<'_> {
             kinetic: walk.kinetic,
             potential: walk.potential,
             drive_work: run.work[0],
-        }
-    }
-}
-
-impl From<&walking::Switch> for Switch {
-    fn from(s: &walking::Switch) -> Self {
-        Switch {
-            t: s.t,
-            theta: s.theta,
-            from: Leg::ALL[s.from],
-            to: Leg::ALL[s.to],
-            omega: s.omega,
-            carriage_speed: s.frame_speed,
-            energy_lost: s.energy_lost,
-            skid_speed: s.skid_speed,
-            foot_x: s.foot_x,
         }
     }
 }
@@ -494,7 +459,7 @@ impl Machine {
                 drive_work = s.drive_work;
                 sink(WalkRecord::Sample(&s));
             }
-            walking::Record::Switch(s) => sink(WalkRecord::Switch(&s.into())),
+            walking::Record::Switch(s) => sink(WalkRecord::Switch(&s.label(|k| Leg::ALL[k]))),
         })?;
         Ok(WalkSummary {
             samples: walked.samples,

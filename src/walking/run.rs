@@ -30,18 +30,19 @@ pub struct WalkSettings {
     pub start: InitialState,
 }
 
-/// A support change during a walk.
+/// A support change during a walk. The feet are indices into [`Walker::feet`], or the
+/// walker's own labels after [`Switch::label`] (the wooden horse's legs).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Switch {
+pub struct Switch<F = usize> {
     /// Time of touch-down, s.
     pub t: f64,
     /// Input θ, rad.
     pub theta: f64,
-    /// Old support foot (index into [`Walker::feet`]).
-    pub from: usize,
+    /// Old support foot.
+    pub from: F,
     /// New support foot; `from` again when the old foot keeps the load
     /// ([`Landing::Kept`]).
-    pub to: usize,
+    pub to: F,
     /// Input rate before and after, rad/s.
     pub omega: (f64, f64),
     /// Frame origin's speed along the ground line before and after, m/s.
@@ -52,6 +53,24 @@ pub struct Switch {
     pub skid_speed: f64,
     /// Where the landing foot touched down, m along the ground line.
     pub foot_x: f64,
+}
+
+impl Switch {
+    /// The same support change with the feet labelled by `label` (a foot index → the
+    /// walker's name for it).
+    pub fn label<F>(&self, label: impl Fn(usize) -> F) -> Switch<F> {
+        Switch {
+            t: self.t,
+            theta: self.theta,
+            from: label(self.from),
+            to: label(self.to),
+            omega: self.omega,
+            frame_speed: self.frame_speed,
+            energy_lost: self.energy_lost,
+            skid_speed: self.skid_speed,
+            foot_x: self.foot_x,
+        }
+    }
 }
 
 /// One output sample of a walk.

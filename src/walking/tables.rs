@@ -36,9 +36,10 @@ pub struct WalkTableErrors {
     pub cross_inertia: f64,
 }
 
-/// One output sample of a walk on tables.
+/// One output sample of a walk on tables. The support foot is an index into
+/// [`Walker::feet`], or the walker's own label (the wooden horse's legs).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TabulatedWalkSample {
+pub struct TabulatedWalkSample<F = usize> {
     /// Time, s.
     pub t: f64,
     /// Input θ, rad.
@@ -47,8 +48,8 @@ pub struct TabulatedWalkSample {
     pub omega: f64,
     /// Input acceleration, rad/s².
     pub alpha: f64,
-    /// Support foot (index into [`Walker::feet`]).
-    pub support: usize,
+    /// Support foot.
+    pub support: F,
     /// Kinetic energy ½·I·θ̇² from the table, J.
     pub kinetic: f64,
 }
@@ -57,11 +58,11 @@ pub struct TabulatedWalkSample {
 /// same [`Switch`] records as [`walk`](crate::walking::walk). Poses and ground forces are
 /// left to the exact walk, which solves the linkage at every sample.
 #[derive(Debug, Clone, PartialEq)]
-pub struct TabulatedWalk {
+pub struct TabulatedWalk<F = usize> {
     /// Samples at the output interval.
-    pub samples: Vec<TabulatedWalkSample>,
+    pub samples: Vec<TabulatedWalkSample<F>>,
     /// Support changes, in order.
-    pub switches: Vec<Switch>,
+    pub switches: Vec<Switch<F>>,
     /// Largest |energy-balance error| of any sample, J, of the tabulated model (kinetic +
     /// potential + impact losses − work of the loads).
     pub energy_balance_error: f64,
@@ -69,6 +70,31 @@ pub struct TabulatedWalk {
     pub steps: usize,
     /// When the walker came to rest in double support with no foot able to lift, s.
     pub stalled: Option<f64>,
+}
+
+impl TabulatedWalk {
+    /// The same walk with the feet labelled by `label` (a foot index → the walker's name
+    /// for it).
+    pub fn label<F: Copy>(self, label: impl Fn(usize) -> F) -> TabulatedWalk<F> {
+        TabulatedWalk {
+            samples: self
+                .samples
+                .iter()
+                .map(|s| TabulatedWalkSample {
+                    t: s.t,
+                    theta: s.theta,
+                    omega: s.omega,
+                    alpha: s.alpha,
+                    support: label(s.support),
+                    kinetic: s.kinetic,
+                })
+                .collect(),
+            switches: self.switches.iter().map(|s| s.label(&label)).collect(),
+            energy_balance_error: self.energy_balance_error,
+            steps: self.steps,
+            stalled: self.stalled,
+        }
+    }
 }
 
 /// A walker's tables on one ground line: per support foot a periodic [`TabulatedEom`] over
