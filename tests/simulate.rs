@@ -387,6 +387,17 @@ fn a_run_gives_its_start_sample_or_is_refused() {
             if item.contains("duration") && item.contains("t0 = 1000") && *value == 1.0),
         "{f}"
     );
+    // From t₀ = 1 s, 10⁻¹⁶ s is below half the spacing of the doubles above 1 (2.2e-16)
+    // and above half the spacing below: t₀ + duration = t₀ though t₀ − duration ≠ t₀.
+    let (t0, duration) = (1.0_f64, 1e-16);
+    assert!(t0 + duration == t0 && t0 - duration != t0);
+    let sim = Simulation::new(&eom, tight(duration, 0.01)).unwrap();
+    let start = InitialState { t: t0, ..start };
+    let f = sim.run(start).unwrap_err();
+    assert!(
+        matches!(&f.error, Error::InvalidParameter { value, .. } if *value == duration),
+        "{f}"
+    );
 }
 
 #[test]

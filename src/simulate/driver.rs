@@ -24,11 +24,11 @@ pub enum WorkBooking {
     #[default]
     Quadrature,
     /// The exact work of every load that gives one ([`Load::work`](crate::Load::work): a
-    /// constant torque), from the start of each phase; a load with a potential and no
-    /// non-conservative part books nothing more. No solve beyond the samples; a load with
-    /// a non-conservative part and no exact work is refused at the start
-    /// ([`Error::InvalidParameter`]). Exact only where the linkage reports its body angles
-    /// unwrapped within a phase.
+    /// constant torque), from the start of each phase and from each map that moves θ (the
+    /// jump itself books no work); a load with a potential and no non-conservative part
+    /// books nothing more. No solve beyond the samples; a load with a non-conservative
+    /// part and no exact work is refused at the start ([`Error::InvalidParameter`]). Exact
+    /// only where the linkage reports its body angles unwrapped within a phase.
     Exact,
 }
 

@@ -266,7 +266,8 @@ impl<M: Phases, F: FnMut(Record<'_, M>)> Ledger<M, F> {
         Ok(())
     }
 
-    /// Kinetic + potential energy lost at a map within the phase, J.
+    /// Kinetic + potential energy lost at a map within the phase, J; a map that moves θ
+    /// closes the phase's exact work at θ⁻ and starts it again at θ⁺.
     fn map_loss(&mut self, m: &M, e: &EventRecord) -> Result<f64> {
         let eq = m.equations(self.phase);
         eq.solve(e.before[0], &mut self.ws)?;
@@ -276,9 +277,19 @@ impl<M: Phases, F: FnMut(Record<'_, M>)> Ledger<M, F> {
         );
         // A map that keeps θ keeps V exactly: book only the kinetic change.
         if e.after[0] != e.before[0] {
+            // The jump is no path of the loads: exact work up to θ⁻, then from θ⁺.
+            if self.booking == WorkBooking::Exact {
+                self.exact_partial(m);
+                for (w, p) in self.work_nc.iter_mut().zip(&self.partial) {
+                    *w += p;
+                }
+            }
             lost += v;
             eq.solve(e.after[0], &mut self.ws)?;
             lost -= potential(eq, &self.ws);
+            if self.booking == WorkBooking::Exact {
+                self.start_ws = self.ws.clone();
+            }
         }
         Ok(lost - eq.kinetic_energy(e.after[1], &self.ws))
     }
