@@ -243,6 +243,12 @@ fn the_spoked_walker_walks_forward_and_keeps_its_books() {
         w.summary.energy_balance_error,
         last.work
     );
+    let relative = w.summary.energy_balance_error / last.work;
+    assert!(
+        w.summary.relative_balance_error > 0.0 && w.summary.relative_balance_error <= relative,
+        "{} against the drive work's {relative}",
+        w.summary.relative_balance_error
+    );
     let lost: f64 = w.switches.iter().map(|s| s.energy_lost).sum();
     let closes = last.kinetic + (last.potential - first.potential) + lost - last.work;
     assert!(closes.abs() < 1e-7 * last.work, "{closes}");

@@ -135,6 +135,11 @@ pub struct WalkSummary {
     /// Largest |energy-balance error| of any sample, J: kinetic + potential + impact losses
     /// − work of the walker's loads, against its start.
     pub energy_balance_error: f64,
+    /// That error over the energy that moved (the largest of the kinetic energy, |ΔV|,
+    /// the summed |work| and the losses; [`Trajectory::relative_balance_error`]).
+    ///
+    /// [`Trajectory::relative_balance_error`]: crate::simulate::Trajectory::relative_balance_error
+    pub relative_balance_error: f64,
     /// Largest loop-closure residual of any sample (m, or rad).
     pub loop_residual: f64,
     /// Accepted integrator steps.
@@ -419,6 +424,7 @@ where
         samples: 0,
         switches: 0,
         energy_balance_error: 0.0,
+        relative_balance_error: 0.0,
         loop_residual: 0.0,
         steps: 0,
         stalled: None,
@@ -460,6 +466,7 @@ where
         return Err(e);
     }
     summary.energy_balance_error = run.energy_balance_error;
+    summary.relative_balance_error = run.relative_balance_error();
     summary.steps = run.stats.accepted;
     summary.stalled = model.stalled;
     Ok(summary)
