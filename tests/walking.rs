@@ -390,3 +390,51 @@ fn the_spoked_walkers_orbit_advances_six_chords_and_its_multiplier_is_the_impact
         steady.impact_loss
     );
 }
+
+/// A walker whose own support rule names a foot it does not have, and one without feet,
+/// are refused with typed errors, not an index panic.
+#[test]
+fn a_first_support_beyond_the_feet_and_a_walker_without_feet_are_errors() {
+    struct Wrong(Spokes, bool);
+    impl Walker for Wrong {
+        fn feet(&self) -> &[Foot] {
+            if self.1 {
+                &[]
+            } else {
+                self.0.feet()
+            }
+        }
+        fn frame(&self) -> BodyId {
+            FRAME
+        }
+        fn stand(
+            &self,
+            support: usize,
+            theta: f64,
+            foot_x: f64,
+            from: Option<&Configuration>,
+        ) -> linkdyn::Result<PlanarLinkage> {
+            self.0.stand(support, theta, foot_x, from)
+        }
+        fn eom(&self, linkage: PlanarLinkage) -> linkdyn::Result<GeneralisedEom<PlanarLinkage>> {
+            self.0.eom(linkage)
+        }
+        fn first_support(&self, _theta: f64) -> linkdyn::Result<usize> {
+            Ok(SPOKES)
+        }
+    }
+    let beyond = Wrong(Spokes::new(), false);
+    assert!(matches!(
+        walk(&beyond, &settings(0.1)),
+        Err(Error::UnknownIndex {
+            index: SPOKES,
+            count: SPOKES,
+            ..
+        })
+    ));
+    let none = Wrong(Spokes::new(), true);
+    assert!(matches!(
+        WalkTables::new(&none, Ground::default(), &TableOptions::default()),
+        Err(Error::InvalidParameter { .. })
+    ));
+}

@@ -181,10 +181,20 @@ impl<'w, W: Walker + ?Sized> WalkPhases<'w, W> {
     ///
     /// # Errors
     /// A non-finite θ₀; those of [`Walker::first_support`], [`Walker::stand`],
-    /// [`Walker::eom`] and the ground's gravity.
+    /// [`Walker::eom`] and the ground's gravity; [`Error::UnknownIndex`] for a first
+    /// support that is not one of the walker's feet.
     pub fn new(walker: &'w W, settings: &WalkSettings) -> Result<Self> {
         let theta0 = finite(|| "walk: theta0".into(), settings.start.theta)?;
         let support = walker.first_support(theta0)?;
+        let feet = walker.feet().len();
+        if support >= feet {
+            return Err(Error::UnknownIndex {
+                kind: "foot",
+                index: support,
+                count: feet,
+                item: "walk: the walker's first support".into(),
+            });
+        }
         let linkage = walker.stand(support, theta0, 0.0, None)?;
         let eom = || -> Result<_> {
             walker

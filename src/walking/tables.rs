@@ -123,8 +123,8 @@ impl WalkTables {
     /// use the intervals the EOM tables settled on (the finest).
     ///
     /// # Errors
-    /// Those of [`Walker::stand`] and [`Walker::eom`]; the linkage's solve errors over the
-    /// turn; the table errors of [`TabulatedEom::new`] (among them a load that cannot be
+    /// [`Error::InvalidParameter`] for a walker without feet; those of [`Walker::stand`]
+    /// and [`Walker::eom`]; the linkage's solve errors over the turn; the table errors of [`TabulatedEom::new`] (among them a load that cannot be
     /// tabulated, or a support linkage that is not periodic in θ).
     pub fn new<W: Walker + ?Sized>(
         walker: &W,
@@ -136,6 +136,13 @@ impl WalkTables {
             ..*table
         };
         let n = walker.feet().len();
+        if n == 0 {
+            return Err(Error::InvalidParameter {
+                item: "walk tables: feet".into(),
+                value: 0.0,
+                reason: "a walker needs at least one foot",
+            });
+        }
         let mut linkages = Vec::with_capacity(n);
         let mut eoms = Vec::with_capacity(n);
         let mut masses = Vec::new();
