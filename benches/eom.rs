@@ -4,7 +4,9 @@
 //! motor-driven four-bar at rtol 1e-9 with DOPRI5 and with the Adams integrator.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use linkdyn::integrate::{Adams, AdamsOptions, Dopri5, Dopri5Options, OdeSystem, State};
+use linkdyn::integrate::{
+    Adams, AdamsOptions, AdaptiveOptions, Dopri5, Dopri5Options, OdeSystem, State,
+};
 use linkdyn::walking::jansen;
 use linkdyn::{
     reference, Assembly, Configuration, GeneralisedEom, Gravity, Linkage, MassProperties, Torque,
@@ -148,8 +150,11 @@ fn eom(c: &mut Criterion) {
         })
     });
     let mut adams = Adams::new(AdamsOptions {
-        rtol: 1e-9,
-        atol: [1e-9, 1e-9],
+        adaptive: AdaptiveOptions {
+            rtol: 1e-9,
+            atol: [1e-9, 1e-9],
+            ..Default::default()
+        },
         ..Default::default()
     })
     .expect("valid options");

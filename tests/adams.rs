@@ -6,8 +6,8 @@
 use std::f64::consts::PI;
 
 use linkdyn::integrate::{
-    Adams, AdamsOptions, Dopri5, Dopri5Options, EventAction, Integrator, OdeSystem, Outcome,
-    Report, State, StepView, Termination,
+    Adams, AdamsOptions, AdaptiveOptions, Dopri5, Dopri5Options, EventAction, Integrator,
+    OdeSystem, Outcome, Report, State, StepView, Termination,
 };
 use linkdyn::{reference, Assembly, Configuration, Error, GeneralisedEom, Gravity, Linkage};
 use linkdyn::{FourBar, MassProperties, Result, Torque, TorqueLaw, Vec2};
@@ -79,9 +79,11 @@ fn linear_derivative_is_exact_from_the_first_step() {
     };
     for max_order in [1, 2, 12] {
         let mut a = Adams::new(AdamsOptions {
-            rtol: 1e-6,
+            adaptive: AdaptiveOptions {
+                rtol: 1e-6,
+                ..Default::default()
+            },
             max_order,
-            ..Default::default()
         })
         .unwrap();
         let (steps, out) = steps_of(&mut a, &mut sys, [0.0, 0.0], 10.0);
@@ -141,12 +143,14 @@ fn fixed_spacing_steps_are_exact_once_the_order_reaches_the_degree() {
     // The steps of the second half of the span, after the start phase and its rejections.
     let run = |sys: &mut Quadrature, max_order: usize| {
         let options = AdamsOptions {
-            rtol: 1e-6,
-            atol: [1e-9; 2],
-            initial_step: Some(h),
-            max_step: h,
+            adaptive: AdaptiveOptions {
+                rtol: 1e-6,
+                atol: [1e-9; 2],
+                initial_step: Some(h),
+                max_step: h,
+                ..Default::default()
+            },
             max_order,
-            ..Default::default()
         };
         let (steps, _) = steps_of(&mut Adams::new(options).unwrap(), sys, [0.0, 0.0], 4.0);
         let late: Vec<StepView> = steps.into_iter().filter(|s| s.t0() >= 2.0).collect();
@@ -182,9 +186,11 @@ fn free_steps_are_exact_once_the_order_exceeds_the_degree() {
     let d = sys.p.len() - 1;
     for (max_order, rtol) in [(d + 1, 1e-6), (12, 1e-6), (d + 1, 1e-10), (12, 1e-10)] {
         let options = AdamsOptions {
-            rtol,
+            adaptive: AdaptiveOptions {
+                rtol,
+                ..Default::default()
+            },
             max_order,
-            ..Default::default()
         };
         let (steps, out) = steps_of(&mut Adams::new(options).unwrap(), &mut sys, [0.0, 0.0], 4.0);
         // the last steps: past the start phase (orders 1 … d + 1), where the order stays
@@ -215,8 +221,11 @@ fn oscillator_error(rtol: f64, periods: f64) -> (f64, Outcome) {
     let mut worst = 0.0_f64;
     let exact = Oscillator::plain(omega);
     let out = Adams::new(AdamsOptions {
-        rtol,
-        atol: [1e-3 * rtol; 2],
+        adaptive: AdaptiveOptions {
+            rtol,
+            atol: [1e-3 * rtol; 2],
+            ..Default::default()
+        },
         ..Default::default()
     })
     .unwrap()
@@ -306,9 +315,12 @@ impl OdeSystem for Clocked {
 /// fall into one step.
 fn clock_adams() -> Adams {
     Adams::new(AdamsOptions {
-        rtol: 1e-10,
-        atol: [1e-13; 2],
-        max_step: 0.004,
+        adaptive: AdaptiveOptions {
+            rtol: 1e-10,
+            atol: [1e-13; 2],
+            max_step: 0.004,
+            ..Default::default()
+        },
         ..Default::default()
     })
     .expect("valid options")
@@ -542,8 +554,11 @@ fn fewer_evaluations_than_dopri5_at_equal_error_on_the_driven_four_bar() {
     let mut rows = Vec::new();
     for rtol in [1e-9, 3e-10] {
         let out = run(Adams::new(AdamsOptions {
-            rtol,
-            atol: [rtol; 2],
+            adaptive: AdaptiveOptions {
+                rtol,
+                atol: [rtol; 2],
+                ..Default::default()
+            },
             ..Default::default()
         })
         .unwrap());
@@ -596,7 +611,8 @@ proptest! {
     ) {
         let mut sys = Driven { a, b, c, big_omega };
         let t_end = 3.0;
-        let ours = Adams::new(AdamsOptions { rtol: 1e-10, atol: [1e-12; 2], ..Default::default() })
+        let shared = AdaptiveOptions { rtol: 1e-10, atol: [1e-12; 2], ..Default::default() };
+        let ours = Adams::new(AdamsOptions { adaptive: shared, ..Default::default() })
             .unwrap()
             .integrate(&mut sys, 0.0, [theta0, omega0], t_end, |_| {})
             .unwrap();
@@ -614,44 +630,49 @@ proptest! {
 #[test]
 fn invalid_options_are_rejected() {
     let d = AdamsOptions::default();
+    let a = d.adaptive;
+    let bad_shared = [
+        AdaptiveOptions { rtol: -1.0, ..a },
+        AdaptiveOptions {
+            rtol: f64::NAN,
+            ..a
+        },
+        AdaptiveOptions {
+            atol: [0.0, 1.0],
+            ..a
+        },
+        AdaptiveOptions {
+            atol: [1.0, f64::INFINITY],
+            ..a
+        },
+        AdaptiveOptions {
+            initial_step: Some(f64::NAN),
+            ..a
+        },
+        AdaptiveOptions {
+            initial_step: Some(-1e-3),
+            ..a
+        },
+        AdaptiveOptions { max_step: 0.0, ..a },
+        AdaptiveOptions {
+            max_step: f64::NAN,
+            ..a
+        },
+        AdaptiveOptions {
+            min_step_relative: -1.0,
+            ..a
+        },
+        AdaptiveOptions {
+            event_tolerance: 0.0,
+            ..a
+        },
+    ];
     let bad = [
         AdamsOptions { max_order: 0, ..d },
         AdamsOptions { max_order: 13, ..d },
-        AdamsOptions { rtol: -1.0, ..d },
-        AdamsOptions {
-            rtol: f64::NAN,
-            ..d
-        },
-        AdamsOptions {
-            atol: [0.0, 1.0],
-            ..d
-        },
-        AdamsOptions {
-            atol: [1.0, f64::INFINITY],
-            ..d
-        },
-        AdamsOptions {
-            initial_step: Some(f64::NAN),
-            ..d
-        },
-        AdamsOptions {
-            initial_step: Some(-1e-3),
-            ..d
-        },
-        AdamsOptions { max_step: 0.0, ..d },
-        AdamsOptions {
-            max_step: f64::NAN,
-            ..d
-        },
-        AdamsOptions {
-            min_step_relative: -1.0,
-            ..d
-        },
-        AdamsOptions {
-            event_tolerance: 0.0,
-            ..d
-        },
-    ];
+    ]
+    .into_iter()
+    .chain(bad_shared.map(|adaptive| AdamsOptions { adaptive, ..d }));
     for o in bad {
         assert!(
             matches!(Adams::new(o), Err(Error::InvalidParameter { .. })),
@@ -792,8 +813,11 @@ fn an_overflowing_state_rejects_steps_and_ends_in_an_error() {
     }
     for initial_step in [None, Some(1e9)] {
         let options = AdamsOptions {
-            initial_step,
-            max_steps: 10_000,
+            adaptive: AdaptiveOptions {
+                initial_step,
+                max_steps: 10_000,
+                ..Default::default()
+            },
             ..Default::default()
         };
         let r = Adams::new(options)

@@ -8,7 +8,7 @@
 mod common;
 
 use common::four_bar_masses;
-use linkdyn::integrate::{AdamsOptions, Dopri5Options, Rk4Options};
+use linkdyn::integrate::{AdamsOptions, AdaptiveOptions, Dopri5Options, Rk4Options};
 use linkdyn::simulate::{InitialState, Method, Simulation, SimulationOptions};
 use linkdyn::{
     reference, Assembly, BodyId, ChangePoints, Error, GeneralisedEom, Linkage, MassProperties,
@@ -80,8 +80,11 @@ fn dopri5() -> Method {
 
 fn adams() -> Method {
     Method::Adams(AdamsOptions {
-        rtol: 1e-12,
-        atol: [1e-14, 1e-14],
+        adaptive: AdaptiveOptions {
+            rtol: 1e-12,
+            atol: [1e-14, 1e-14],
+            ..Default::default()
+        },
         ..Default::default()
     })
 }

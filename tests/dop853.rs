@@ -263,8 +263,7 @@ fn crank_rocker_work_precision_table() {
     let reference = end(&run(&model, Method::Dop853(pair(1e-14))));
     let adams = |rtol: f64| {
         Method::Adams(AdamsOptions {
-            rtol,
-            atol: [rtol; 2],
+            adaptive: pair(rtol),
             ..Default::default()
         })
     };

@@ -6,8 +6,8 @@
 use std::f64::consts::PI;
 
 use linkdyn::integrate::{
-    Adams, AdamsOptions, Direction, Dop853, Dopri5, Dopri5Options, EventAction, Integrator, Report,
-    Rk4, Rk4Options, State, Termination,
+    Adams, AdamsOptions, AdaptiveOptions, Direction, Dop853, Dopri5, Dopri5Options, EventAction,
+    Integrator, Report, Rk4, Rk4Options, State, Termination,
 };
 use linkdyn::Error;
 
@@ -125,8 +125,11 @@ fn exponential_growth_and_decay() {
     check(
         "Adams",
         Adams::new(AdamsOptions {
-            rtol: 1e-12,
-            atol: [1e-20; 2],
+            adaptive: AdaptiveOptions {
+                rtol: 1e-12,
+                atol: [1e-20; 2],
+                ..Default::default()
+            },
             ..Default::default()
         })
         .unwrap(),
@@ -418,7 +421,10 @@ fn earliest_of_several_events_in_one_step_wins() {
     });
     check("Adams", || {
         Adams::new(AdamsOptions {
-            initial_step: Some(10.0),
+            adaptive: AdaptiveOptions {
+                initial_step: Some(10.0),
+                ..Default::default()
+            },
             ..Default::default()
         })
         .unwrap()
@@ -508,8 +514,11 @@ fn a_reset_restarts_the_step_size_and_follows_the_new_model() {
         ..Default::default()
     });
     let adams = Adams::new(AdamsOptions {
-        rtol: 1e-10,
-        atol: [1e-12; 2],
+        adaptive: AdaptiveOptions {
+            rtol: 1e-10,
+            atol: [1e-12; 2],
+            ..Default::default()
+        },
         ..Default::default()
     });
     let dop853 = Dop853::new(Dopri5Options {
@@ -649,7 +658,10 @@ fn max_steps_is_too_many_steps() {
         ..Default::default()
     };
     let adams = AdamsOptions {
-        max_steps: 10,
+        adaptive: AdaptiveOptions {
+            max_steps: 10,
+            ..Default::default()
+        },
         ..Default::default()
     };
     check("DOPRI5", Dopri5::new(dopri).unwrap());
@@ -693,11 +705,13 @@ fn finite_time_blow_up_is_underflow_or_too_many_steps_never_a_hang() {
     blow_up("DOP853 rtol 1e-6", Dop853::new(options).unwrap());
     for (rtol, max_order) in [(1e-9, 12), (1e-6, 12), (1e-3, 12), (1e-4, 1), (1e-6, 3)] {
         let options = AdamsOptions {
-            rtol,
-            atol: [rtol; 2],
+            adaptive: AdaptiveOptions {
+                rtol,
+                atol: [rtol; 2],
+                max_steps: 20_000,
+                ..Default::default()
+            },
             max_order,
-            max_steps: 20_000,
-            ..Default::default()
         };
         let name = format!("Adams rtol {rtol:e}, max order {max_order}");
         let (t, theta) = blow_up(&name, Adams::new(options).unwrap());

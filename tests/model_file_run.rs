@@ -3,7 +3,7 @@
 //! within the bound docs/model-file.md states.
 #![cfg(feature = "serde")]
 
-use linkdyn::integrate::{AdamsOptions, Dopri5Options};
+use linkdyn::integrate::{AdamsOptions, AdaptiveOptions, Dopri5Options};
 use linkdyn::model::{Model, ModelFile};
 use linkdyn::simulate::{Method, Simulation, SimulationOptions, Trajectory};
 
@@ -80,7 +80,7 @@ fn candidates() {
             ..Default::default()
         };
         let adams = AdamsOptions {
-            rtol,
+            adaptive: pair,
             ..Default::default()
         };
         for (name, m) in [
@@ -135,7 +135,10 @@ fn the_run_on_tables_matches_the_exact_run_within_the_stated_bound() {
     let table = tabulated.table.as_ref().expect("a table was built");
     assert!(table.errors().max() <= tolerance, "{:?}", table.errors());
     let tight = Method::Adams(AdamsOptions {
-        rtol: 1e-12,
+        adaptive: AdaptiveOptions {
+            rtol: 1e-12,
+            ..Default::default()
+        },
         ..Default::default()
     });
     let options = SimulationOptions {

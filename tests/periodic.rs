@@ -598,7 +598,7 @@ fn an_orbit_round_trips_through_json() {
 
 #[test]
 fn every_integrator_finds_the_same_orbit() {
-    use linkdyn::integrate::{AdamsOptions, Rk4Options};
+    use linkdyn::integrate::{AdamsOptions, AdaptiveOptions, Rk4Options};
     let eom = motor_flywheel();
     let reference = orbit_of(&eom, 30.0, 1e-3);
     let tight_rk = Dopri5Options {
@@ -609,8 +609,11 @@ fn every_integrator_finds_the_same_orbit() {
     for method in [
         Method::Dop853(tight_rk),
         Method::Adams(AdamsOptions {
-            rtol: 1e-12,
-            atol: [1e-14, 1e-14],
+            adaptive: AdaptiveOptions {
+                rtol: 1e-12,
+                atol: [1e-14, 1e-14],
+                ..Default::default()
+            },
             ..Default::default()
         }),
         Method::Rk4(Rk4Options {

@@ -8,8 +8,8 @@
 
 use super::events::{dispatch, EventScratch};
 use super::{
-    check_span, derivative, is_finite_state, Adaptive, AdaptiveOptions, Dense, EventAction,
-    OdeSystem, Outcome, Report, State, Stats, StepView,
+    check_span, derivative, is_finite_state, AdaptiveOptions, Dense, EventAction, OdeSystem,
+    Outcome, Report, State, Stats, StepView,
 };
 use crate::{Error, Result};
 
@@ -81,28 +81,26 @@ const CONTINUE_MIN_FRACTION: f64 = 1e-3;
 /// start phase does not begin with a rejection.
 const FIRST_STEP_ERROR: f64 = 0.01;
 
-/// Options of [`Adams`].
+/// Options of [`Adams`]: the settings every adaptive integrator shares, once, and the
+/// highest order.
+///
+/// # Example
+/// ```
+/// use linkdyn::integrate::{AdamsOptions, AdaptiveOptions};
+/// let options = AdamsOptions {
+///     adaptive: AdaptiveOptions { rtol: 1e-11, ..Default::default() },
+///     max_order: 8,
+/// };
+/// let tight = AdaptiveOptions { rtol: 1e-11, ..Default::default() };
+/// assert_eq!(options, AdamsOptions::new(tight, 8));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdamsOptions {
-    /// Relative tolerance, dimensionless, ≥ 0. Default 1e-9.
-    pub rtol: f64,
-    /// Absolute tolerance per component `[θ, θ̇]` (rad and rad/s, or m and m/s), each > 0.
-    /// Default `[1e-12, 1e-12]`.
-    pub atol: State,
-    /// First step size, s; `None` (the default) chooses it from one probe evaluation.
-    pub initial_step: Option<f64>,
-    /// Largest step size, s. Default ∞. Also bounds how far apart two crossings of one
-    /// event function may be without being missed.
-    pub max_step: f64,
-    /// Smallest step size relative to the time reached, dimensionless: the integration
-    /// fails with [`Error::StepSizeUnderflow`] when the controller asks for
-    /// h < `min_step_relative` · max(|t|, 1 s). Default 1e-14.
-    pub min_step_relative: f64,
-    /// Most steps (accepted and rejected) one integration may take. Default 1 000 000.
-    pub max_steps: usize,
-    /// Width in t to which an event is located, s. Default 1e-12 s.
-    pub event_tolerance: f64,
-    /// Highest predictor order used, 1 ..= [`Adams::MAX_ORDER`]. Default [`Adams::MAX_ORDER`].
+    /// Tolerances and step guards, as for [`Dopri5`](super::Dopri5). Default
+    /// [`AdaptiveOptions::default`] (rtol 1e-9, atol 1e-12 rad and rad/s, no step bound).
+    pub adaptive: AdaptiveOptions,
+    /// Highest predictor order used, dimensionless, 1 ..= [`Adams::MAX_ORDER`]. Default
+    /// [`Adams::MAX_ORDER`] (12).
     pub max_order: usize,
 }
 
@@ -115,37 +113,9 @@ impl Default for AdamsOptions {
 impl AdamsOptions {
     /// The shared settings `adaptive` with the highest predictor order `max_order`.
     pub fn new(adaptive: AdaptiveOptions, max_order: usize) -> Self {
-        let AdaptiveOptions {
-            rtol,
-            atol,
-            initial_step,
-            max_step,
-            min_step_relative,
-            max_steps,
-            event_tolerance,
-        } = adaptive;
         AdamsOptions {
-            rtol,
-            atol,
-            initial_step,
-            max_step,
-            min_step_relative,
-            max_steps,
-            event_tolerance,
+            adaptive,
             max_order,
-        }
-    }
-
-    /// The settings shared with the other adaptive integrators.
-    pub fn adaptive(&self) -> AdaptiveOptions {
-        AdaptiveOptions {
-            rtol: self.rtol,
-            atol: self.atol,
-            initial_step: self.initial_step,
-            max_step: self.max_step,
-            min_step_relative: self.min_step_relative,
-            max_steps: self.max_steps,
-            event_tolerance: self.event_tolerance,
         }
     }
 }
@@ -291,10 +261,11 @@ impl Adams {
     /// An Adams integrator with these options.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] if `rtol` is negative or not finite, an `atol` component
-    /// is not finite and > 0, `initial_step` is given but not finite and > 0, `max_step` is
-    /// not > 0 (∞ allowed), `min_step_relative` is negative or not finite,
-    /// `event_tolerance` is not finite and > 0, or `max_order` is not in 1 ..= 12.
+    /// [`Error::InvalidParameter`] if, of the shared settings `options.adaptive`, `rtol` is
+    /// negative or not finite, an `atol` component is not finite and > 0, `initial_step` is
+    /// given but not finite and > 0, `max_step` is not > 0 (∞ allowed), `min_step_relative`
+    /// is negative or not finite, or `event_tolerance` is not finite and > 0; or if
+    /// `max_order` is not in 1 ..= 12.
     ///
     /// # Example
     /// ```
@@ -303,7 +274,7 @@ impl Adams {
     /// assert!(Adams::new(AdamsOptions::default()).is_ok());
     /// ```
     pub fn new(options: AdamsOptions) -> Result<Adams> {
-        Self::adaptive(&options).check()?;
+        options.adaptive.check("Adams")?;
         if !(1..=MAX_ORDER).contains(&options.max_order) {
             return Err(Error::InvalidParameter {
                 item: "Adams max order".into(),
@@ -323,10 +294,6 @@ impl Adams {
         &self.options
     }
 
-    /// The settings shared with DOPRI5.
-    fn adaptive(o: &AdamsOptions) -> Adaptive<'static> {
-        o.adaptive().guard("Adams")
-    }
     /// Integrates `sys` from `(t0, y0)` to `t_end` (s) with adaptive steps and orders,
     /// reporting every accepted (possibly event-truncated) step and every event to
     /// `observer`.
@@ -345,7 +312,7 @@ impl Adams {
     /// # Example
     /// The harmonic oscillator over ten periods, against cos t:
     /// ```
-    /// use linkdyn::integrate::{Adams, AdamsOptions, OdeSystem, State};
+    /// use linkdyn::integrate::{Adams, AdamsOptions, AdaptiveOptions, OdeSystem, State};
     ///
     /// struct Oscillator;
     /// impl OdeSystem for Oscillator {
@@ -354,7 +321,10 @@ impl Adams {
     ///     }
     /// }
     /// let t_end = 20.0 * std::f64::consts::PI;
-    /// let options = AdamsOptions { rtol: 1e-10, ..Default::default() };
+    /// let options = AdamsOptions {
+    ///     adaptive: AdaptiveOptions { rtol: 1e-10, ..Default::default() },
+    ///     ..Default::default()
+    /// };
     /// let out = Adams::new(options)?.integrate(&mut Oscillator, 0.0, [1.0, 0.0], t_end, |_| {})?;
     /// assert!((out.y[0] - 1.0).abs() < 1e-8 && out.y[1].abs() < 1e-8);
     /// # Ok::<(), linkdyn::Error>(())
@@ -372,7 +342,7 @@ impl Adams {
         F: FnMut(Report<'_>),
     {
         check_span(t0, y0, t_end)?;
-        let o = self.options;
+        let (o, max_order) = (self.options.adaptive, self.options.max_order);
         let mut stats = Stats::default();
         let (mut t, mut y) = (t0, y0);
         self.events.start(sys, t, y, None, &mut stats)?;
@@ -389,7 +359,7 @@ impl Adams {
         let mut starting = true;
         while t < t_end {
             let t1;
-            (h, t1) = Self::adaptive(&o).next_step(t, y, t_end, h, &stats)?;
+            (h, t1) = o.next_step(t, y, t_end, h, &stats)?;
             let step = self.attempt(sys, y, t1, h, order, &mut stats)?;
             let step = match step {
                 Some(s) if s.err[1] <= 1.0 => s,
@@ -422,7 +392,7 @@ impl Adams {
                 .check(sys, &view, o.event_tolerance, &mut stats)?
             {
                 None => {
-                    let can_raise = order < o.max_order;
+                    let can_raise = order < max_order;
                     let (k, ratio) =
                         if starting && can_raise && (order == 1 || step.err[0] > step.err[1]) {
                             // Start phase: a lower order would not do as well, so go up.
@@ -544,7 +514,7 @@ impl Adams {
         if !is_finite_state(&y1) {
             return Ok(None);
         }
-        let o = &self.options;
+        let o = &self.options.adaptive;
         let sk = [
             o.atol[0] + o.rtol * y[0].abs().max(y1[0].abs()),
             o.atol[1] + o.rtol * y[1].abs().max(y1[1].abs()),
@@ -596,7 +566,7 @@ impl Adams {
         if !(s >= CONTINUE_MIN_FRACTION) {
             return false;
         }
-        let o = &self.options;
+        let o = &self.options.adaptive;
         let p = dense.rate(s);
         let norm2: f64 = (0..2)
             .map(|i| {
@@ -618,14 +588,16 @@ impl Adams {
         t_end: f64,
         stats: &mut Stats,
     ) -> Result<f64> {
-        Self::adaptive(&self.options).euler_start(sys, t, y, f0, t_end, stats, |h0, _, diff| {
-            let der2 = (0.5 * diff).sqrt() / h0;
-            if der2.is_finite() && der2 > 1e-15 {
-                (2.0 * FIRST_STEP_ERROR / der2).sqrt()
-            } else {
-                (h0 * 1e-3).max(1e-6)
-            }
-        })
+        self.options
+            .adaptive
+            .euler_start(sys, t, y, f0, t_end, stats, |h0, _, diff| {
+                let der2 = (0.5 * diff).sqrt() / h0;
+                if der2.is_finite() && der2 > 1e-15 {
+                    (2.0 * FIRST_STEP_ERROR / der2).sqrt()
+                } else {
+                    (h0 * 1e-3).max(1e-6)
+                }
+            })
     }
 }
 

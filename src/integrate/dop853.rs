@@ -94,7 +94,7 @@ impl Dop853 {
     /// `max_step` not > 0 (∞ allowed), `min_step_relative` negative or not finite, or
     /// `event_tolerance` not finite and > 0.
     pub fn new(options: Dopri5Options) -> Result<Dop853> {
-        embedded::adaptive(Stages::<2>::NAME, &options).check()?;
+        options.check(Stages::<2>::NAME)?;
         Ok(Dop853 {
             options,
             events: EventScratch::default(),

@@ -97,7 +97,7 @@ impl Dopri5 {
     /// not > 0 (∞ allowed), `min_step_relative` is negative or not finite, or
     /// `event_tolerance` is not finite and > 0.
     pub fn new(options: Dopri5Options) -> Result<Dopri5> {
-        embedded::adaptive(Stages::NAME, &options).check()?;
+        options.check(Stages::NAME)?;
         Ok(Dopri5 {
             options,
             events: EventScratch::default(),

@@ -5,8 +5,8 @@
 
 use super::events::{dispatch, EventScratch};
 use super::{
-    check_span, derivative, Adaptive, Dense, Dopri5Options, EventAction, OdeSystem, Outcome,
-    Report, State, Stats, StepView,
+    check_span, derivative, Dense, Dopri5Options, EventAction, OdeSystem, Outcome, Report, State,
+    Stats, StepView,
 };
 use crate::Result;
 
@@ -87,11 +87,6 @@ pub(super) trait Pair {
     ) -> Result<Option<(State, Dense)>>;
 }
 
-/// The settings of `options` for the shared checks and step guards, under `name`.
-pub(super) fn adaptive(name: &'static str, o: &Dopri5Options) -> Adaptive<'static> {
-    o.guard(name)
-}
-
 /// Integrates `sys` from `(t0, y0)` to `t_end` (s) with the pair `P`, reporting every
 /// accepted (possibly event-truncated) step and every event to `observer`. The errors are
 /// those documented at [`Dopri5::integrate`](super::Dopri5::integrate).
@@ -112,7 +107,7 @@ where
     F: FnMut(Report<'_>),
 {
     check_span(t0, y0, t_end)?;
-    let (guard, control) = (adaptive(P::NAME, o), &P::CONTROL);
+    let control = &P::CONTROL;
     let mut stats = Stats::default();
     let (mut t, mut y) = (t0, y0);
     events.start(sys, t, y, None, &mut stats)?;
@@ -122,13 +117,13 @@ where
     }
     let mut h = match o.initial_step {
         Some(h) => h,
-        None => guard.initial_step(sys, t, y, k1, t_end, control.order, &mut stats)?,
+        None => o.hairer_initial_step(sys, t, y, k1, t_end, control.order, &mut stats)?,
     };
     let mut err_old: f64 = 1e-4;
     let mut rejected_last = false;
     while t < t_end {
         let t1;
-        (h, t1) = guard.next_step(t, y, t_end, h, &stats)?;
+        (h, t1) = o.next_step(t, y, t_end, h, &stats)?;
         let trial = match pair.attempt(sys, t, y, k1, h, o, &mut stats)? {
             Some(Trial { err, .. }) if err > 1.0 => {
                 stats.rejected += 1;
@@ -184,7 +179,7 @@ where
                     // the starting-step estimate, as at t0, never above the step the
                     // controller had chosen.
                     let fresh =
-                        guard.initial_step(sys, t, y, k1, t_end, control.order, &mut stats)?;
+                        o.hairer_initial_step(sys, t, y, k1, t_end, control.order, &mut stats)?;
                     h_new = h_new.min(fresh);
                 }
                 events.start(sys, t, y, Some(record.index), &mut stats)?;

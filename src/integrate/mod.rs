@@ -536,28 +536,15 @@ fn derivative<S: OdeSystem + ?Sized>(
     }
 }
 
-/// The settings the adaptive integrators share, as they check them and bound each step.
-#[derive(Debug, Clone, Copy)]
-struct Adaptive<'a> {
-    /// "DOPRI5", "DOP853" or "Adams", for the errors' item names.
-    name: &'a str,
-    rtol: f64,
-    atol: State,
-    initial_step: Option<f64>,
-    max_step: f64,
-    min_step_relative: f64,
-    max_steps: usize,
-    event_tolerance: f64,
-}
-
-impl Adaptive<'_> {
+/// The shared settings as the adaptive integrators check them and bound each step.
+impl AdaptiveOptions {
     /// [`Error::InvalidParameter`] for a negative or non-finite `rtol`, an `atol` component
     /// that is not finite and > 0, an `initial_step` given but not finite and > 0, a
     /// `max_step` not > 0 (∞ allowed), a negative or non-finite `min_step_relative`, an
-    /// `event_tolerance` not finite and > 0.
-    fn check(&self) -> Result<()> {
+    /// `event_tolerance` not finite and > 0; `name` ("DOPRI5", "DOP853" or "Adams") heads
+    /// the errors' item names.
+    fn check(&self, name: &str) -> Result<()> {
         use crate::error::{non_negative, positive};
-        let name = self.name;
         non_negative(|| format!("{name} rtol"), self.rtol)?;
         positive(|| format!("{name} atol[θ]"), self.atol[0])?;
         positive(|| format!("{name} atol[θ̇]"), self.atol[1])?;
@@ -620,7 +607,7 @@ impl Adaptive<'_> {
     }
 }
 
-impl Adaptive<'_> {
+impl AdaptiveOptions {
     /// Hairer's starting step (`hinit` of dopri5.f and dop853.f) for a method of order
     /// `order`: h₀ from ‖y‖/‖f‖, one explicit Euler step to estimate the second derivative,
     /// then h = min(100 h₀, (0.01 / max(‖f′‖, ‖f‖))^(1/order), h_max, span). One derivative
@@ -629,7 +616,7 @@ impl Adaptive<'_> {
     /// # Errors
     /// Whatever the system reports for the probe.
     #[allow(clippy::too_many_arguments)]
-    fn initial_step<S: OdeSystem + ?Sized>(
+    fn hairer_initial_step<S: OdeSystem + ?Sized>(
         &self,
         sys: &mut S,
         t: f64,

@@ -1,24 +1,24 @@
 //! The settings the adaptive integrators share.
 
+use super::State;
 #[cfg(doc)]
 use super::{Adams, AdamsOptions, Dop853, Dopri5, Dopri5Options};
-use super::{Adaptive, State};
 #[cfg(doc)]
 use crate::Error;
 
 /// The settings every adaptive integrator shares — the tolerances and step guards of
 /// [`Dopri5`], [`Dop853`] and [`Adams`] — with their defaults. [`Dopri5Options`] is this
-/// type; [`AdamsOptions`] repeats these fields beside its `max_order` (so struct literals
-/// written for it keep compiling) and converts with [`AdamsOptions::adaptive`] and
-/// [`AdamsOptions::new`].
+/// type; [`AdamsOptions`] holds it as its [`adaptive`](AdamsOptions::adaptive) field
+/// beside its `max_order`.
 ///
 /// # Example
 /// ```
 /// use linkdyn::integrate::{AdamsOptions, AdaptiveOptions, Dopri5Options};
 /// let tight = AdaptiveOptions { rtol: 1e-11, ..Default::default() };
 /// let pair: Dopri5Options = tight;
-/// let adams = AdamsOptions::new(tight, 12);
-/// assert_eq!(adams.adaptive(), pair);
+/// let adams = AdamsOptions { adaptive: tight, ..Default::default() };
+/// assert_eq!(adams.adaptive, pair);
+/// assert_eq!(adams.max_order, 12);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveOptions {
@@ -27,8 +27,9 @@ pub struct AdaptiveOptions {
     /// Absolute tolerance per component `[θ, θ̇]` (rad and rad/s, or m and m/s), each > 0.
     /// Default `[1e-12, 1e-12]`.
     pub atol: State,
-    /// First step size, s; `None` (the default) chooses it automatically (Hairer's
-    /// `hinit`).
+    /// First step size, s; `None` (the default) chooses it automatically from one probe
+    /// evaluation (Hairer's `hinit` for DOPRI5 and DOP853, an Euler-error estimate for
+    /// Adams).
     pub initial_step: Option<f64>,
     /// Largest step size, s. Default ∞. Also bounds how far apart two crossings of one
     /// event function may be without being missed.
@@ -53,23 +54,6 @@ impl Default for AdaptiveOptions {
             min_step_relative: 1e-14,
             max_steps: 1_000_000,
             event_tolerance: 1e-12,
-        }
-    }
-}
-
-impl AdaptiveOptions {
-    /// The settings as the integrators check them and bound each step, under the
-    /// integrator's `name` (for the errors' item names).
-    pub(super) fn guard(&self, name: &'static str) -> Adaptive<'static> {
-        Adaptive {
-            name,
-            rtol: self.rtol,
-            atol: self.atol,
-            initial_step: self.initial_step,
-            max_step: self.max_step,
-            min_step_relative: self.min_step_relative,
-            max_steps: self.max_steps,
-            event_tolerance: self.event_tolerance,
         }
     }
 }

@@ -36,7 +36,7 @@ use crate::eom::{
     Extent, GeneralisedEom, Gravity, Load, MassProperties, PointForce, SpringDamper, TableOptions,
     TabulatedEom, Torque, TorqueLaw, TorsionSpringDamper,
 };
-use crate::integrate::{AdamsOptions, Dopri5Options, Rk4Options};
+use crate::integrate::{AdamsOptions, AdaptiveOptions, Dopri5Options, Rk4Options};
 use crate::linkage::{BodyId, Linkage, PlanarBuilder, PlanarLinkage, SolverOptions};
 use crate::math::Vec2;
 use crate::simulate::{
@@ -210,16 +210,27 @@ fn check_max_steps(max_steps: usize) -> Result<()> {
     Ok(())
 }
 
-/// The options of DOPRI5 or DOP853 from their file settings, validated.
-fn pair_options(spec: Dopri5Spec) -> Result<Dopri5Options> {
-    check_tolerances(spec.rtol, spec.atol, spec.max_step, spec.max_steps)?;
-    Ok(Dopri5Options {
-        rtol: spec.rtol,
-        atol: spec.atol,
-        max_step: spec.max_step.unwrap_or(f64::INFINITY),
-        max_steps: spec.max_steps,
+/// The shared settings of an adaptive integrator from its file settings, validated; the
+/// rest at their defaults.
+fn adaptive_options(
+    rtol: f64,
+    atol: [f64; 2],
+    max_step: Option<f64>,
+    max_steps: usize,
+) -> Result<AdaptiveOptions> {
+    check_tolerances(rtol, atol, max_step, max_steps)?;
+    Ok(AdaptiveOptions {
+        rtol,
+        atol,
+        max_step: max_step.unwrap_or(f64::INFINITY),
+        max_steps,
         ..Default::default()
     })
+}
+
+/// The options of DOPRI5 or DOP853 from their file settings, validated.
+fn pair_options(spec: Dopri5Spec) -> Result<Dopri5Options> {
+    adaptive_options(spec.rtol, spec.atol, spec.max_step, spec.max_steps)
 }
 
 fn check_point(field: &str, p: [f64; 2]) -> Result<()> {
@@ -848,21 +859,14 @@ impl ModelFile {
                 max_steps,
                 max_order,
             }) => {
-                check_tolerances(rtol, atol, max_step, max_steps)?;
+                let adaptive = adaptive_options(rtol, atol, max_step, max_steps)?;
                 if !(1..=crate::integrate::Adams::MAX_ORDER).contains(&max_order) {
                     return Err(fault(
                         "run.integrator.max_order",
                         format!("must be in 1 ..= 12, got {max_order}"),
                     ));
                 }
-                Method::Adams(AdamsOptions {
-                    rtol,
-                    atol,
-                    max_step: max_step.unwrap_or(f64::INFINITY),
-                    max_steps,
-                    max_order,
-                    ..Default::default()
-                })
+                Method::Adams(AdamsOptions::new(adaptive, max_order))
             }
             IntegratorSpec::Rk4(Rk4Spec { step, max_steps }) => {
                 check(|| "run.integrator.step".into(), step, Rule::Positive)?;

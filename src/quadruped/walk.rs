@@ -3,7 +3,7 @@
 
 use crate::eom::{GeneralisedEom, Gravity, Torque, TorqueLaw, TorsionSpringDamper};
 use crate::error::{finite, non_negative};
-use crate::integrate::{AdamsOptions, Dopri5Options};
+use crate::integrate::{AdamsOptions, AdaptiveOptions};
 use crate::kinematics::BodyPoint;
 use crate::kinematics::Configuration;
 use crate::linkage::{BodyId, PlanarLinkage};
@@ -531,20 +531,17 @@ pub(super) fn walk_settings(options: &WalkOptions) -> WalkSettings {
 /// the walk's rtol and step limit, absolute tolerances 1e-12 rad and 1e-10 rad/s, events
 /// located to 1e-12 s.
 pub(super) fn walk_run_options(options: &WalkOptions) -> SimulationOptions {
-    let (atol, event_tolerance) = ([1e-12, 1e-10], 1e-12);
+    let adaptive = AdaptiveOptions {
+        rtol: options.rtol,
+        atol: [1e-12, 1e-10],
+        max_steps: options.max_steps,
+        event_tolerance: 1e-12,
+        ..Default::default()
+    };
     let method = match options.integrator {
-        WalkIntegrator::Dopri5 => Method::Dopri5(Dopri5Options {
-            rtol: options.rtol,
-            atol,
-            max_steps: options.max_steps,
-            event_tolerance,
-            ..Default::default()
-        }),
+        WalkIntegrator::Dopri5 => Method::Dopri5(adaptive),
         WalkIntegrator::Adams => Method::Adams(AdamsOptions {
-            rtol: options.rtol,
-            atol,
-            max_steps: options.max_steps,
-            event_tolerance,
+            adaptive,
             ..Default::default()
         }),
     };

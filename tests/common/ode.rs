@@ -6,16 +6,19 @@
 use std::f64::consts::PI;
 
 use linkdyn::integrate::{
-    Adams, AdamsOptions, Direction, Dop853, Dopri5, Dopri5Options, EventAction, EventRecord,
-    Integrator, OdeSystem, Outcome, Report, Rk4, Rk4Options, State, StepView,
+    Adams, AdamsOptions, AdaptiveOptions, Direction, Dop853, Dopri5, Dopri5Options, EventAction,
+    EventRecord, Integrator, OdeSystem, Outcome, Report, Rk4, Rk4Options, State, StepView,
 };
 use linkdyn::{Error, Result};
 
 /// Adams with relative tolerance `rtol` and absolute tolerance 1e-3·rtol.
 pub fn adams(rtol: f64) -> Adams {
     Adams::new(AdamsOptions {
-        rtol,
-        atol: [1e-3 * rtol; 2],
+        adaptive: AdaptiveOptions {
+            rtol,
+            atol: [1e-3 * rtol; 2],
+            ..Default::default()
+        },
         ..Default::default()
     })
     .expect("valid options")
