@@ -634,6 +634,21 @@ fn the_orbit_checks_its_support_cycle_and_its_speed_and_settling() {
         o.frame_speed
     );
     assert_eq!(o.summary.switches, 6);
+    // From another θ₀ (the frame origin not above the foot there) the turn advances the
+    // same six chords.
+    let shifted = PeriodicOptions {
+        theta0: 0.3,
+        ..one_turn()
+    };
+    let o3 = periodic_orbit_with(&walker, &s, shifted, |_| {}).unwrap();
+    assert!(
+        closed(6, walker.first_support(0.3).unwrap(), 0, 0.3)
+            .0
+            .x
+            .abs()
+            > 1e-3
+    );
+    assert!((o3.advance - 6.0 * SPOKE).abs() < 1e-9, "{}", o3.advance);
     // Settling from rest: the walk's rate where θ passes −2πk (linear between samples).
     let tolerance = 1e-3;
     let settle = linkdyn::walking::settling_time(&walker, &s, &o.orbit, tolerance, 50).unwrap();
