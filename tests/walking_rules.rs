@@ -532,11 +532,21 @@ fn the_default_support_rule_skips_refused_feet() {
 /// its errors.
 #[test]
 fn the_stance_is_the_closed_form_and_refuses_a_foot_the_wheel_cannot_reach() {
-    let mut n = 0;
+    let (mut n, mut refused) = (0, 0);
     for j in 0..200 {
         let a = TAU * j as f64 / 200.0;
-        for r in [0.04, 0.1, 0.2] {
-            let foot = Vec2::new(a.cos(), a.sin()) * r;
+        // Feet around the crank axis, and around the axle: behind it, in front of it
+        // and within a wheel radius of it.
+        let around = |c: Vec2, r: f64| c + Vec2::new(a.cos(), a.sin()) * r;
+        for foot in [
+            around(Vec2::zeros(), 0.04),
+            around(Vec2::zeros(), 0.1),
+            around(Vec2::zeros(), 0.2),
+            around(AXLE, 0.02),
+            around(AXLE, 0.049),
+            around(AXLE, 0.06),
+            around(AXLE, 0.15),
+        ] {
             let x = 0.3 * j as f64;
             match (pitch_on(foot), stance(foot, AXLE, RADIUS, x, 1.5)) {
                 (Some(p), Ok(pose)) => {
@@ -559,12 +569,13 @@ fn the_stance_is_the_closed_form_and_refuses_a_foot_the_wheel_cannot_reach() {
                     assert_eq!(theta, 1.5);
                     let d = (AXLE - foot).norm();
                     assert!((residual - (d - RADIUS)).abs() < 1e-15 && residual < 0.0);
+                    refused += 1;
                 }
                 (p, s) => panic!("{foot:?}: {p:?} vs {s:?}"),
             }
         }
     }
-    assert!(n > 500, "{n}");
+    assert!(n > 800 && refused > 300, "{n} {refused}");
     // Exact in binary: |axle − foot| = r, the contact straight behind the foot.
     let pose = stance(Vec2::new(-0.5, 0.0), Vec2::zeros(), 0.5, 0.0, 0.0).unwrap();
     assert!((pose.pitch - PI / 2.0).abs() < 1e-12, "{}", pose.pitch);
