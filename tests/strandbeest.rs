@@ -230,6 +230,24 @@ fn the_carts_walk_from_rest_closes_its_energy_books() {
     for (k, s) in w.switches.iter().enumerate() {
         assert!(s.energy_lost > 0.0, "{s:?}");
         assert_eq!((s.from, s.to), ((k + 2) % 3, k % 3), "{s:?}");
+        // The landing foot's skid: its x along the ground standing on the old foot, a
+        // central difference in θ, times θ̇⁻. The feet ride on different links, so it is
+        // not zero.
+        let foot_x = |theta: f64| {
+            let pose = walker
+                .stand(s.from, theta, 0.0, None)
+                .unwrap()
+                .solve_new(theta)
+                .unwrap();
+            walker.feet()[s.to].point.kinematics(&pose).position.x
+        };
+        let h = 1e-6;
+        let skid = (foot_x(s.theta + h) - foot_x(s.theta - h)) / (2.0 * h) * s.omega.0;
+        assert!(skid.abs() > 1e-3, "{s:?}: {skid}");
+        assert!(
+            (s.skid_speed - skid).abs() < 1e-5 * skid.abs(),
+            "{s:?} vs {skid}"
+        );
     }
     let first = &w.samples[0];
     let last = w.samples.last().unwrap();
