@@ -687,3 +687,20 @@ fn the_orbit_checks_its_support_cycle_and_its_speed_and_settling() {
         "{settle} vs {crossings:?}"
     );
 }
+
+/// With `WorkBooking::Exact` the orbit search books the drive from the configurations: the
+/// work in the orbit's samples is T·(θ₀ − θ) to rounding (quadrature would be within the
+/// integration's tolerance, about 1e-11 J here).
+#[test]
+fn the_orbits_samples_book_the_drive_exactly() {
+    let walker = Spokes::new(6);
+    let o = periodic_orbit_with(&walker, &orbit_settings(), one_turn(), |_| {}).unwrap();
+    assert!(o.orbit.samples.len() > 100, "{}", o.orbit.samples.len());
+    let worst = o
+        .orbit
+        .samples
+        .iter()
+        .map(|s| (s.work[0] - TORQUE * (o.orbit.theta0 - s.theta)).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-13, "{worst:e} J");
+}
