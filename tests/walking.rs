@@ -1,156 +1,23 @@
-//! The walking layer on a walker of its own, built here from the public API: a frame with
-//! a trailing wheel and a six-spoke crank whose spoke tips are the feet (a rimless wheel
-//! pushed along by a drive). Its frame pose on a foot is closed form, written here
-//! independently of the crate: the support rule, the walk's books and the walk on tables
+//! The walking layer on a walker of its own, built from the public API
+//! (`tests/support/spokes.rs`): a frame with a trailing wheel and a six-spoke crank whose
+//! spoke tips are the feet (a rimless wheel pushed along by a drive). Its frame pose on a
+//! foot is closed form, written independently of the crate: the support rule, the walk's books and the walk on tables
 //! are held against it and against each other.
 
 use linkdyn::eom::TableOptions;
-use linkdyn::linkage::{BodyId, PlanarBuilder, PlanarLinkage};
+use linkdyn::linkage::{BodyId, PlanarLinkage};
 use linkdyn::simulate::{InitialState, SimulationOptions, WorkBooking};
-use linkdyn::walking::{walk, Foot, Ground, WalkSettings, WalkTables, Walker, Wheel};
-use linkdyn::{
-    rotate, BodyPoint, Configuration, Error, GeneralisedEom, Linkage, Load, MassProperties, Torque,
-    TorqueLaw, Vec2,
-};
-use std::f64::consts::{PI, TAU};
+use linkdyn::walking::{walk, Foot, Ground, WalkSettings, WalkTables, Walker};
+use linkdyn::{rotate, Configuration, Error, GeneralisedEom, Linkage, Load};
+use std::f64::consts::TAU;
 
-/// Spoke length, m, and the number of spokes (six: with three, the plastic impact of a
-/// rimless wheel, ω⁺/ω⁻ = cos 120° < 0, would stop it at every touch-down).
-const SPOKE: f64 = 0.1;
+#[path = "support/spokes.rs"]
+mod spokes;
+use spokes::*;
+
+/// The number of spokes (six: with three, the plastic impact of a rimless wheel,
+/// ω⁺/ω⁻ = cos 120° < 0, would stop it at every touch-down).
 const SPOKES: usize = 6;
-/// Wheel axle in the frame (crank axis at the origin), m, and wheel radius, m: the wheel's
-/// bottom is at the height of a spoke pointing straight down.
-const AXLE: Vec2 = Vec2::new(-0.3, -0.05);
-const RADIUS: f64 = 0.05;
-/// Drive torque, N·m, forward (clockwise crank).
-const TORQUE: f64 = 1.0;
-const FRAME: BodyId = BodyId(1);
-const CRANK: BodyId = BodyId(2);
-const WHEEL: BodyId = BodyId(3);
-
-struct Spokes {
-    feet: Vec<Foot>,
-}
-
-impl Spokes {
-    fn new() -> Self {
-        let feet = (0..SPOKES)
-            .map(|k| Foot {
-                name: format!("spoke {k}"),
-                point: BodyPoint {
-                    body: CRANK,
-                    local: spoke_local(k),
-                },
-            })
-            .collect();
-        Self { feet }
-    }
-}
-
-/// Spoke k's tip on the crank, m.
-fn spoke_local(k: usize) -> Vec2 {
-    let a = -PI / 2.0 + TAU * k as f64 / SPOKES as f64;
-    Vec2::new(a.cos(), a.sin()) * SPOKE
-}
-
-/// The frame's pitch (rad) standing on a tip at `tip` (frame coordinates) with the wheel
-/// on the ground: R(ψ)(axle − tip) has height r, the root near ψ = 0. `None` when the tip
-/// is within a wheel radius of the axle.
-fn pitch_on(tip: Vec2) -> Option<f64> {
-    let d = AXLE - tip;
-    let s = RADIUS / d.norm();
-    if s > 1.0 {
-        return None;
-    }
-    // |d| sin(ψ + atan2(d_y, d_x)) = r.
-    let phase = d.y.atan2(d.x);
-    let wrap = |a: f64| (a + PI).rem_euclid(TAU) - PI;
-    let (a, b) = (wrap(s.asin() - phase), wrap(PI - s.asin() - phase));
-    Some(if a.abs() <= b.abs() { a } else { b })
-}
-
-impl Walker for Spokes {
-    fn feet(&self) -> &[Foot] {
-        &self.feet
-    }
-    fn frame(&self) -> BodyId {
-        FRAME
-    }
-    fn wheel(&self) -> Option<Wheel> {
-        Some(Wheel {
-            body: WHEEL.0,
-            radius: RADIUS,
-            shaft_torque: 0.0,
-        })
-    }
-    fn stand(
-        &self,
-        support: usize,
-        theta: f64,
-        foot_x: f64,
-        from: Option<&Configuration>,
-    ) -> linkdyn::Result<PlanarLinkage> {
-        let tip = rotate(theta, spoke_local(support));
-        // A tip within a wheel radius of the axle cannot stand: the trait's ClosureFailed.
-        let pitch = pitch_on(tip).ok_or(Error::ClosureFailed {
-            theta,
-            loop_index: 0,
-            residual: RADIUS - (AXLE - tip).norm(),
-            iterations: 0,
-            joints: Vec::new(),
-        })?;
-        let origin = Vec2::new(foot_x, 0.0) - rotate(pitch, tip);
-        let wheel_angle = from.map_or(0.0, |c| c.body(WHEEL).angle);
-        let mut b = PlanarBuilder::new();
-        let frame = b.body("frame", pitch);
-        let crank = b.body("crank", pitch + theta);
-        let wheel = b.body("wheel", wheel_angle);
-        let input = b.revolute(frame, Vec2::zeros(), crank, Vec2::zeros());
-        b.revolute(frame, AXLE, wheel, Vec2::zeros());
-        let centre = origin + rotate(pitch, AXLE);
-        b.rolling(
-            BodyId::GROUND,
-            Vec2::zeros(),
-            Vec2::new(1.0, 0.0),
-            wheel,
-            Vec2::zeros(),
-            RADIUS,
-            centre.x + RADIUS * wheel_angle,
-        );
-        b.revolute(
-            BodyId::GROUND,
-            Vec2::new(foot_x, 0.0),
-            crank,
-            spoke_local(support),
-        );
-        b.input(input, theta);
-        b.build()
-    }
-    fn eom(&self, linkage: PlanarLinkage) -> linkdyn::Result<GeneralisedEom<PlanarLinkage>> {
-        let spokes: Vec<MassProperties> = (0..SPOKES)
-            .map(|k| MassProperties::uniform_bar(0.05, Vec2::zeros(), spoke_local(k)))
-            .collect::<linkdyn::Result<_>>()?;
-        let masses = vec![
-            MassProperties::massless(),
-            MassProperties {
-                mass: 1.0,
-                cg: Vec2::new(-0.12, 0.02),
-                inertia: 0.012,
-            },
-            MassProperties::combine(&spokes),
-            MassProperties {
-                mass: 0.1,
-                cg: Vec2::zeros(),
-                inertia: 0.5 * 0.1 * RADIUS * RADIUS,
-            },
-        ];
-        GeneralisedEom::new(linkage, masses)?.with_load(drive()?)
-    }
-}
-
-fn drive() -> linkdyn::Result<Torque> {
-    Torque::new(CRANK, FRAME, TorqueLaw::Constant(-TORQUE))
-}
 
 fn settings(duration: f64) -> WalkSettings {
     WalkSettings {
@@ -166,19 +33,19 @@ fn settings(duration: f64) -> WalkSettings {
 
 /// Heights of the other tips standing on tip s at θ, by the closed form.
 fn other_heights(s: usize, theta: f64) -> Option<Vec<f64>> {
-    let tip = rotate(theta, spoke_local(s));
+    let tip = rotate(theta, spoke_local(SPOKES, s));
     let pitch = pitch_on(tip)?;
     Some(
         (0..SPOKES)
             .filter(|&k| k != s)
-            .map(|k| rotate(pitch, rotate(theta, spoke_local(k)) - tip).y)
+            .map(|k| rotate(pitch, rotate(theta, spoke_local(SPOKES, k)) - tip).y)
             .collect(),
     )
 }
 
 #[test]
 fn the_default_support_rule_picks_the_foot_the_closed_form_picks() {
-    let walker = Spokes::new();
+    let walker = Spokes::new(SPOKES);
     let mut checked = 0;
     for j in 0..360 {
         let theta = TAU * j as f64 / 360.0 + 1e-3;
@@ -211,7 +78,7 @@ fn the_default_support_rule_picks_the_foot_the_closed_form_picks() {
 
 #[test]
 fn the_spoked_walker_walks_forward_and_keeps_its_books() {
-    let walker = Spokes::new();
+    let walker = Spokes::new(SPOKES);
     let w = walk(&walker, &settings(3.0)).unwrap();
     let (first, last) = (&w.samples[0], w.samples.last().unwrap());
     assert!(
@@ -266,7 +133,7 @@ fn the_spoked_walker_walks_forward_and_keeps_its_books() {
     );
     // The support foot stands at the ground, the frame's pitch is the closed form's.
     for s in w.samples.iter().step_by(97) {
-        let tip = rotate(s.theta, spoke_local(s.support));
+        let tip = rotate(s.theta, spoke_local(SPOKES, s.support));
         let pitch = pitch_on(tip).unwrap();
         assert!(
             (s.pitch - pitch).abs() < 1e-9,
@@ -279,7 +146,7 @@ fn the_spoked_walker_walks_forward_and_keeps_its_books() {
 
 #[test]
 fn the_walk_on_tables_follows_the_exact_walk() {
-    let walker = Spokes::new();
+    let walker = Spokes::new(SPOKES);
     let settings = settings(2.0);
     let exact = walk(&walker, &settings).unwrap();
     let table = TableOptions {
@@ -290,7 +157,7 @@ fn the_walk_on_tables_follows_the_exact_walk() {
     assert!(tables.errors().foot_height < 1e-10, "{:?}", tables.errors());
     let support = tables.first_support(settings.start.theta).unwrap();
     assert_eq!(support, walker.first_support(settings.start.theta).unwrap());
-    let loads: Vec<Box<dyn Load>> = vec![Box::new(drive().unwrap())];
+    let loads: Vec<Box<dyn Load>> = vec![Box::new(drive(TORQUE).unwrap())];
     let tab = tables.walk(support, loads, &settings).unwrap();
     assert_eq!(tab.samples.len(), exact.samples.len());
     assert_eq!(tab.switches.len(), exact.switches.len());
@@ -324,7 +191,7 @@ fn the_walk_on_tables_follows_the_exact_walk() {
         },
         ..settings
     };
-    let loads: Vec<Box<dyn Load>> = vec![Box::new(drive().unwrap())];
+    let loads: Vec<Box<dyn Load>> = vec![Box::new(drive(TORQUE).unwrap())];
     assert!(matches!(
         tables.walk(support, loads, &steep),
         Err(Error::InvalidParameter { .. })
@@ -339,7 +206,7 @@ fn the_walk_on_tables_follows_the_exact_walk() {
 fn the_spoked_walkers_orbit_advances_six_chords_and_its_multiplier_is_the_impacts() {
     use linkdyn::simulate::{Method, PeriodicOptions};
     use linkdyn::walking::periodic_orbit_with;
-    let walker = Spokes::new();
+    let walker = Spokes::new(SPOKES);
     let mut s = settings(1.0);
     s.run.method = Method::Dopri5(linkdyn::integrate::Dopri5Options {
         rtol: 1e-11,
@@ -395,14 +262,10 @@ fn the_spoked_walkers_orbit_advances_six_chords_and_its_multiplier_is_the_impact
 /// are refused with typed errors, not an index panic.
 #[test]
 fn a_first_support_beyond_the_feet_and_a_walker_without_feet_are_errors() {
-    struct Wrong(Spokes, bool);
+    struct Wrong(Spokes);
     impl Walker for Wrong {
         fn feet(&self) -> &[Foot] {
-            if self.1 {
-                &[]
-            } else {
-                self.0.feet()
-            }
+            self.0.feet()
         }
         fn frame(&self) -> BodyId {
             FRAME
@@ -423,7 +286,7 @@ fn a_first_support_beyond_the_feet_and_a_walker_without_feet_are_errors() {
             Ok(SPOKES)
         }
     }
-    let beyond = Wrong(Spokes::new(), false);
+    let beyond = Wrong(Spokes::new(SPOKES));
     assert!(matches!(
         walk(&beyond, &settings(0.1)),
         Err(Error::UnknownIndex {
@@ -432,9 +295,8 @@ fn a_first_support_beyond_the_feet_and_a_walker_without_feet_are_errors() {
             ..
         })
     ));
-    let none = Wrong(Spokes::new(), true);
     assert!(matches!(
-        WalkTables::new(&none, Ground::default(), &TableOptions::default()),
+        WalkTables::new(&Spokes::new(0), Ground::default(), &TableOptions::default()),
         Err(Error::InvalidParameter { .. })
     ));
 }

@@ -1,82 +1,23 @@
-//! The walking layer's rules, one at a time, on the spoked walker of `tests/walking.rs`
-//! (a rimless wheel pushed by a drive, with a trailing wheel) built here with any number
-//! of spokes: the phases model's answers, the records against the closed-form pose, the
-//! landing rules at a touch-down that would reverse the crank (three spokes), the default
-//! support rule with refused feet, the frame's stance and the orbit's support check. The
-//! references are the closed form, written here independently of the crate.
+//! The walking layer's rules, one at a time, on the spoked walker of
+//! `tests/support/spokes.rs` (a rimless wheel pushed by a drive, with a trailing wheel)
+//! with any number of spokes: the phases model's answers, the records against the
+//! closed-form pose, the landing rules at a touch-down that would reverse the crank (three
+//! spokes), the default support rule with refused feet, the frame's stance and the orbit's support check. The
+//! references are the closed form, written in the tests independently of the crate.
 
-use linkdyn::linkage::{BodyId, PlanarBuilder, PlanarLinkage};
 use linkdyn::simulate::{
     run_phases, Bookkeeping, EventStorage, InitialState, PeriodicOptions, Phases,
     SimulationOptions, WorkBooking,
 };
 use linkdyn::walking::{
-    periodic_orbit_with, stance, walk, walk_with, Foot, Record, Switch, WalkPhases, WalkSettings,
-    Walker, Wheel,
+    periodic_orbit_with, stance, walk, walk_with, Record, Switch, WalkPhases, WalkSettings, Walker,
 };
-use linkdyn::{
-    rotate, BodyPoint, Configuration, Error, GeneralisedEom, Linkage, MassProperties, Torque,
-    TorqueLaw, Vec2,
-};
+use linkdyn::{rotate, Error, Linkage, Vec2};
 use std::f64::consts::{PI, TAU};
 
-const SPOKE: f64 = 0.1;
-const AXLE: Vec2 = Vec2::new(-0.3, -0.05);
-const RADIUS: f64 = 0.05;
-const TORQUE: f64 = 1.0;
-const FRAME: BodyId = BodyId(1);
-const CRANK: BodyId = BodyId(2);
-const WHEEL: BodyId = BodyId(3);
-
-/// A rimless wheel of `n` spokes on a frame with a trailing wheel; `refuse` lists feet it
-/// cannot stand on (ClosureFailed), `broken` one whose stand fails otherwise.
-struct Spokes {
-    n: usize,
-    feet: Vec<Foot>,
-    refuse: Vec<usize>,
-    broken: Option<usize>,
-    /// Drive torque, N·m, forward.
-    torque: f64,
-}
-
-impl Spokes {
-    fn new(n: usize) -> Self {
-        let feet = (0..n)
-            .map(|k| Foot {
-                name: format!("spoke {k}"),
-                point: BodyPoint {
-                    body: CRANK,
-                    local: spoke_local(n, k),
-                },
-            })
-            .collect();
-        Self {
-            n,
-            feet,
-            refuse: Vec::new(),
-            broken: None,
-            torque: TORQUE,
-        }
-    }
-}
-
-fn spoke_local(n: usize, k: usize) -> Vec2 {
-    let a = -PI / 2.0 + TAU * k as f64 / n as f64;
-    Vec2::new(a.cos(), a.sin()) * SPOKE
-}
-
-/// The frame's pitch standing on a tip at `tip` (frame coordinates) with the wheel down.
-fn pitch_on(tip: Vec2) -> Option<f64> {
-    let d = AXLE - tip;
-    let s = RADIUS / d.norm();
-    if s > 1.0 {
-        return None;
-    }
-    let phase = d.y.atan2(d.x);
-    let wrap = |a: f64| (a + PI).rem_euclid(TAU) - PI;
-    let (a, b) = (wrap(s.asin() - phase), wrap(PI - s.asin() - phase));
-    Some(if a.abs() <= b.abs() { a } else { b })
-}
+#[path = "support/spokes.rs"]
+mod spokes;
+use spokes::*;
 
 /// Closed form standing on spoke s at θ with its tip at x = 0: the frame origin and the
 /// ground-frame position of tip k.
@@ -95,96 +36,6 @@ fn d12(f: impl Fn(f64) -> Vec2, theta: f64) -> (Vec2, Vec2) {
     let h = 1e-4;
     let (a, m, b) = (f(theta - h), f(theta), f(theta + h));
     ((b - a) / (2.0 * h), (b - m * 2.0 + a) / (h * h))
-}
-
-impl Walker for Spokes {
-    fn feet(&self) -> &[Foot] {
-        &self.feet
-    }
-    fn frame(&self) -> BodyId {
-        FRAME
-    }
-    fn wheel(&self) -> Option<Wheel> {
-        Some(Wheel {
-            body: WHEEL.0,
-            radius: RADIUS,
-            shaft_torque: 0.0,
-        })
-    }
-    fn stand(
-        &self,
-        support: usize,
-        theta: f64,
-        foot_x: f64,
-        from: Option<&Configuration>,
-    ) -> linkdyn::Result<PlanarLinkage> {
-        let refused = Error::ClosureFailed {
-            theta,
-            loop_index: 0,
-            residual: 1.0,
-            iterations: 0,
-            joints: Vec::new(),
-        };
-        if self.refuse.contains(&support) {
-            return Err(refused);
-        }
-        if self.broken == Some(support) {
-            return Err(Error::InvalidParameter {
-                item: "broken foot".into(),
-                value: support as f64,
-                reason: "test",
-            });
-        }
-        let tip = rotate(theta, spoke_local(self.n, support));
-        let pitch = pitch_on(tip).ok_or(refused)?;
-        let origin = Vec2::new(foot_x, 0.0) - rotate(pitch, tip);
-        let wheel_angle = from.map_or(0.0, |c| c.body(WHEEL).angle);
-        let mut b = PlanarBuilder::new();
-        let frame = b.body("frame", pitch);
-        let crank = b.body("crank", pitch + theta);
-        let wheel = b.body("wheel", wheel_angle);
-        let input = b.revolute(frame, Vec2::zeros(), crank, Vec2::zeros());
-        b.revolute(frame, AXLE, wheel, Vec2::zeros());
-        let centre = origin + rotate(pitch, AXLE);
-        b.rolling(
-            BodyId::GROUND,
-            Vec2::zeros(),
-            Vec2::new(1.0, 0.0),
-            wheel,
-            Vec2::zeros(),
-            RADIUS,
-            centre.x + RADIUS * wheel_angle,
-        );
-        b.revolute(
-            BodyId::GROUND,
-            Vec2::new(foot_x, 0.0),
-            crank,
-            spoke_local(self.n, support),
-        );
-        b.input(input, theta);
-        b.build()
-    }
-    fn eom(&self, linkage: PlanarLinkage) -> linkdyn::Result<GeneralisedEom<PlanarLinkage>> {
-        let spokes: Vec<MassProperties> = (0..self.n)
-            .map(|k| MassProperties::uniform_bar(0.05, Vec2::zeros(), spoke_local(self.n, k)))
-            .collect::<linkdyn::Result<_>>()?;
-        let masses = vec![
-            MassProperties::massless(),
-            MassProperties {
-                mass: 1.0,
-                cg: Vec2::new(-0.12, 0.02),
-                inertia: 0.012,
-            },
-            MassProperties::combine(&spokes),
-            MassProperties {
-                mass: 0.1,
-                cg: Vec2::zeros(),
-                inertia: 0.5 * 0.1 * RADIUS * RADIUS,
-            },
-        ];
-        let drive = Torque::new(CRANK, FRAME, TorqueLaw::Constant(-self.torque))?;
-        GeneralisedEom::new(linkage, masses)?.with_load(drive)
-    }
 }
 
 fn settings(duration: f64, start: InitialState) -> WalkSettings {
