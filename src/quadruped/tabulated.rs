@@ -145,10 +145,17 @@ impl WalkTables {
             work: Default::default(),
             start: InitialState::new(options.theta0, options.omega0),
         };
-        let walk = self
-            .tables
-            .walk(support.index(), drive_load(options)?, &settings)?;
-        Ok(walk.label(|k| Leg::ALL[k]))
+        // Streamed and labelled as they come: the samples are stored once.
+        let leg = |k: usize| Leg::ALL[k];
+        let mut samples = Vec::with_capacity(settings.run.sample_count() as usize);
+        let walk =
+            self.tables
+                .walk_with(support.index(), drive_load(options)?, &settings, |s| {
+                    samples.push(s.label(leg))
+                })?;
+        let mut walk = walk.label(leg);
+        walk.samples = samples;
+        Ok(walk)
     }
 }
 

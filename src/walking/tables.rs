@@ -72,23 +72,27 @@ pub struct TabulatedWalk<F = usize> {
     pub stalled: Option<f64>,
 }
 
+impl TabulatedWalkSample {
+    /// The same sample with the support foot labelled by `label` (a foot index → the
+    /// walker's name for it).
+    pub fn label<F>(&self, label: impl Fn(usize) -> F) -> TabulatedWalkSample<F> {
+        TabulatedWalkSample {
+            t: self.t,
+            theta: self.theta,
+            omega: self.omega,
+            alpha: self.alpha,
+            support: label(self.support),
+            kinetic: self.kinetic,
+        }
+    }
+}
+
 impl TabulatedWalk {
     /// The same walk with the feet labelled by `label` (a foot index → the walker's name
     /// for it).
-    pub fn label<F: Copy>(self, label: impl Fn(usize) -> F) -> TabulatedWalk<F> {
+    pub fn label<F>(self, label: impl Fn(usize) -> F) -> TabulatedWalk<F> {
         TabulatedWalk {
-            samples: self
-                .samples
-                .iter()
-                .map(|s| TabulatedWalkSample {
-                    t: s.t,
-                    theta: s.theta,
-                    omega: s.omega,
-                    alpha: s.alpha,
-                    support: label(s.support),
-                    kinetic: s.kinetic,
-                })
-                .collect(),
+            samples: self.samples.iter().map(|s| s.label(&label)).collect(),
             switches: self.switches.iter().map(|s| s.label(&label)).collect(),
             energy_balance_error: self.energy_balance_error,
             steps: self.steps,
