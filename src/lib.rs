@@ -32,7 +32,9 @@ pub use eom::{
     PointForce, SpringDamper, Terms, Torque, TorqueLaw, TorsionSpringDamper, Wrench,
 };
 pub use forces::{ForceAnalysis, Reactions};
-pub use kinematics::{BodyKinematics, BodyPoint, Configuration, Orientation, PointKinematics};
+pub use kinematics::{
+    BodyKinematics, BodyPoint, Branch, Configuration, Orientation, PointKinematics,
+};
 pub use linkage::{
     Assembly, BodyId, BranchSource, ChangePoints, DyadBranch, DyadKind, FourBar, GrashofClass,
     InputInterval, InputRange, JointId, JointKind, Linkage, PlanarBuilder, PlanarLinkage,

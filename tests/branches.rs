@@ -58,7 +58,7 @@ fn branches_report_the_dyad_its_joints_and_where_its_mode_came_from() {
     let cross = (q - p).perp(&(c - p));
     assert_eq!(Orientation::from_sign(cross), Some(d.orientation));
     assert_eq!(
-        cfg.assembly_modes().collect::<Vec<_>>(),
+        cfg.branch().modes().collect::<Vec<_>>(),
         vec![d.orientation]
     );
 }

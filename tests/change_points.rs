@@ -191,10 +191,10 @@ fn coasting_through_ten_change_points_keeps_its_energy_rk4() {
 fn one_solve_across_a_change_point_continues_the_tangent() {
     for pl in [grashof_change_point(), parallelogram()] {
         let mut cfg = pl.solve_new(PI - 0.05).unwrap();
-        let before: Vec<_> = cfg.assembly_modes().collect();
+        let before: Vec<_> = cfg.branch().modes().collect();
         let h_before = cfg.body(3).h;
         pl.solve(PI + 0.05, &mut cfg).unwrap();
-        let after: Vec<_> = cfg.assembly_modes().collect();
+        let after: Vec<_> = cfg.branch().modes().collect();
         assert_eq!(before.len(), 1);
         assert_eq!(
             after[0],
@@ -260,9 +260,9 @@ fn stop_option_reports_the_first_crossing_located() {
 fn dead_points_and_near_misses_are_not_crossings() {
     let near_miss = four_bar(0.10, 0.03, 0.08, 0.05 + 1e-7);
     let mut cfg = near_miss.solve_new(PI - 0.05).unwrap();
-    let before: Vec<_> = cfg.assembly_modes().collect();
+    let before: Vec<_> = cfg.branch().modes().collect();
     near_miss.solve(PI + 0.05, &mut cfg).unwrap();
-    assert_eq!(cfg.assembly_modes().collect::<Vec<_>>(), before);
+    assert_eq!(cfg.branch().modes().collect::<Vec<_>>(), before);
     // 1e-7 short of s + l = p + q: no assembly in a small interval about π. One solve
     // across it must not jump it.
     let gap = four_bar(0.10, 0.03, 0.08, 0.05 - 1e-7);
@@ -283,9 +283,9 @@ fn slider_crank_change_point_is_crossed_smoothly_or_reported() {
     let l = r + e;
     let pl = change_point_slider_crank(r, e);
     let mut cfg = pl.solve_new(PI / 2.0 - 0.05).unwrap();
-    let before: Vec<_> = cfg.assembly_modes().collect();
+    let before: Vec<_> = cfg.branch().modes().collect();
     pl.solve(PI / 2.0 + 0.05, &mut cfg).unwrap();
-    let after: Vec<_> = cfg.assembly_modes().collect();
+    let after: Vec<_> = cfg.branch().modes().collect();
     assert_eq!(after[0], before[0].reversed());
     let st = stopping(&pl);
     let mut cfg = st.solve_new(PI / 2.0 - 0.05).unwrap();

@@ -329,16 +329,14 @@ fn inertia_sums(config: &Configuration, masses: &[MassProperties]) -> InertiaSum
     // an out-of-line `nth` per call.
     let bodies = config.bodies();
     let n = masses.len().min(bodies.len());
-    match config.rotations() {
-        Some(rotations) => {
-            for k in 1..n.min(rotations.len()) {
-                sums.add(&masses[k], &bodies[k], rotations[k]);
-            }
+    if config.is_solved() {
+        let rotations = config.rotations();
+        for k in 1..n.min(rotations.len()) {
+            sums.add(&masses[k], &bodies[k], rotations[k]);
         }
-        None => {
-            for k in 1..n {
-                sums.add(&masses[k], &bodies[k], bodies[k].angle.sin_cos());
-            }
+    } else {
+        for k in 1..n {
+            sums.add(&masses[k], &bodies[k], bodies[k].angle.sin_cos());
         }
     }
     sums

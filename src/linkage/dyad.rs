@@ -359,8 +359,9 @@ impl Plan {
         s: &mut DyadScratch,
     ) -> Result<()> {
         let dt = theta - cfg.theta();
-        let prev = (cfg.is_solved() && cfg.dyads().len() == self.steps.len())
-            .then(|| (cfg.theta(), cfg.dyads()));
+        let dyads = &cfg.branch().dyads;
+        let prev =
+            (cfg.is_solved() && dyads.len() == self.steps.len()).then(|| (cfg.theta(), &dyads[..]));
         self.cluster_motion(cx, theta, prev, s)?;
         if let Some(r) = &self.reduced {
             self.reduced_newton(cx, r, theta, cfg, s)?;
@@ -378,8 +379,8 @@ impl Plan {
         } = s;
         // Without a reduced Newton the base is the ground: relative is absolute.
         let src: &mut [Motion] = if self.reduced.is_none() { rel } else { abs };
-        let incremental = cfg.is_solved() && cfg.rotations_are_valid();
-        let previous = cfg.bodies().iter().zip(cfg.rotations_raw()).skip(1);
+        let incremental = cfg.is_solved();
+        let previous = cfg.bodies().iter().zip(cfg.rotations()).skip(1);
         let rates = cfg
             .coordinates()
             .iter()
@@ -423,17 +424,24 @@ impl Plan {
         } else {
             &s.abs
         };
-        let (parts, rotations) = cfg.solver_parts_mut();
+        let parts = cfg.solver_parts();
         // Entry 0 of `src` is the ground (the identity).
-        for ((k, r), m) in parts.bodies.iter_mut().zip(rotations.iter_mut()).zip(src) {
+        for ((k, r), m) in parts
+            .bodies
+            .iter_mut()
+            .zip(parts.rotations.iter_mut())
+            .zip(src)
+        {
             *k = m.kinematics();
             *r = (m.s, m.c);
         }
         parts.q.copy_from_slice(&s.q);
         parts.q_h.copy_from_slice(&s.qh);
         parts.q_h_prime.copy_from_slice(&s.qhh);
-        cfg.dyads_mut().clone_from(&s.state);
-        cfg.mark_solved(theta);
+        let branch = cfg.branch_mut();
+        branch.dyads.clone_from(&s.state);
+        branch.jacobian_sign = 0.0;
+        cfg.mark_solved_as_written(theta);
     }
 
     /// The dyad records at the reference input `theta` (modes as the plan holds them),

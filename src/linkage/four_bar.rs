@@ -228,9 +228,9 @@ fn solve_pair(ka: f64, ea: Vec2, kb: f64, eb: Vec2, rhs: Vec2) -> (f64, f64) {
 /// has them (a series instead of a full atan2 for a small step), else atan2.
 #[inline]
 fn angles_of(e3: Vec2, e4: Vec2, config: &Configuration) -> (f64, f64) {
-    if let (Some((s3, c3)), Some((s4, c4)), true) =
-        (config.rotation(2), config.rotation(3), config.is_solved())
-    {
+    if config.is_solved() {
+        let r = config.rotations();
+        let ((s3, c3), (s4, c4)) = (r[2], r[3]);
         // The common case, both bodies at once (two-lane arithmetic, one division): the
         // series of small_atan2 with no wrap, exactly as `angle_slow` computes each.
         // Everything else is out of line, so that its calls (atan2, floor) do not make the
@@ -259,12 +259,12 @@ fn angles_of(e3: Vec2, e4: Vec2, config: &Configuration) -> (f64, f64) {
 #[cold]
 #[inline(never)]
 fn angle_slow(e: Vec2, config: &Configuration, body: usize) -> f64 {
-    match config.rotation(body) {
-        Some((s0, c0)) if config.is_solved() => {
-            let prev = config.body(body).angle;
-            wrap(prev + small_atan2(e.y * c0 - e.x * s0, e.x * c0 + e.y * s0))
-        }
-        _ => e.y.atan2(e.x),
+    if config.is_solved() {
+        let (s0, c0) = config.rotations()[body];
+        let prev = config.body(body).angle;
+        wrap(prev + small_atan2(e.y * c0 - e.x * s0, e.x * c0 + e.y * s0))
+    } else {
+        e.y.atan2(e.x)
     }
 }
 
@@ -287,12 +287,6 @@ fn slots<T, const N: usize>(s: &mut [T]) -> &mut [T; N] {
 fn wrong_size(expected: usize, found: usize) -> ! {
     panic!("a four-bar configuration has {expected} slots here, this one {found}")
 }
-
-/// The solver identity a four-bar leaves in its configuration
-/// ([`Configuration::solver`]): "the θ-independent slots hold a four-bar's values".
-/// Any write through [`Configuration::parts_mut`] clears it, and the generic solver's
-/// identities count up from 1, so it never stands for anything else.
-const CONSTANTS_WRITTEN: u64 = u64::MAX;
 
 impl Linkage for FourBar {
     fn body_count(&self) -> usize {
@@ -370,37 +364,31 @@ impl Linkage for FourBar {
                 omega: f64::NAN,
             });
         }
-        // The slots that are the same at every θ (the ground, the crank's rates and
-        // origin, the rocker's origin rates, θ′ = 1, θ″ = 0) are written only when the
-        // configuration does not hold them from an earlier four-bar solve.
-        let constants_in_place = config.solver() == CONSTANTS_WRITTEN;
-        let parts = config.parts_mut();
+        let parts = config.solver_parts();
         let ([q, q_h, q_h_prime], [ground, crank, coupler, rocker]) = (
             [parts.q, parts.q_h, parts.q_h_prime].map(slots),
             slots(parts.bodies),
         );
-        if !constants_in_place {
-            (q_h[0], q_h_prime[0]) = (1.0, 0.0);
-            *ground = BodyKinematics::default();
-            *crank = BodyKinematics {
-                h: 1.0,
-                ..Default::default()
-            };
-            *rocker = BodyKinematics::default();
-        }
         *q = [theta, phi3, phi4];
-        (q_h[1], q_h[2], q_h_prime[1], q_h_prime[2]) = (h3, h4, h3p, h4p);
-        crank.angle = theta;
+        *q_h = [1.0, h3, h4];
+        *q_h_prime = [0.0, h3p, h4p];
+        *ground = BodyKinematics::default();
+        *crank = BodyKinematics {
+            angle: theta,
+            h: 1.0,
+            ..Default::default()
+        };
         *coupler = BodyKinematics::on_crank_pin(phi3, h3, h3p, b);
-        (rocker.angle, rocker.h, rocker.h_prime, rocker.origin) = (phi4, h4, h4p, d);
+        *rocker = BodyKinematics {
+            angle: phi4,
+            h: h4,
+            h_prime: h4p,
+            origin: d,
+            ..Default::default()
+        };
         let rot = |e: Vec2| (e.y, e.x);
-        let [r_ground, r_crank, r_coupler, r_rocker] = slots(config.rotations_mut());
-        if !constants_in_place {
-            *r_ground = (0.0, 1.0);
-        }
-        (*r_crank, *r_coupler, *r_rocker) = (rot(e2), rot(e3), rot(e4));
-        config.set_solver(CONSTANTS_WRITTEN);
-        config.mark_solved(theta);
+        *slots(parts.rotations) = [(0.0, 1.0), rot(e2), rot(e3), rot(e4)];
+        config.mark_solved_as_written(theta);
         Ok(())
     }
 }
@@ -421,10 +409,7 @@ mod tests {
             let angle_free = |b: &BodyKinematics| BodyKinematics { angle: 0.0, ..*b };
             assert_eq!(angle_free(x), angle_free(y), "body {k}");
             assert!((x.angle - y.angle).abs() < 1e-14, "body {k}");
-            assert_eq!(a.rotation(k).is_some(), b.rotation(k).is_some());
-            if let (Some(p), Some(q)) = (a.rotation(k), b.rotation(k)) {
-                assert_eq!(p, q, "rotation of body {k}");
-            }
+            assert_eq!(a.rotation(k), b.rotation(k), "rotation of body {k}");
         }
     }
 

@@ -51,6 +51,8 @@ struct Scratch {
     origin: Vec<Vec2>,
     prev: Option<Configuration>,
     dyad: Option<DyadScratch>,
+    /// The input and coordinates of the last solution this scratch found (θ NaN: none).
+    last: (f64, Vec<f64>),
 }
 
 /// A generic planar single-DOF linkage, built with [`PlanarBuilder`].
@@ -168,6 +170,8 @@ impl PlanarLinkage {
             parts.q[..n_angles].copy_from_slice(&bld.guesses[1..]);
             parts.q[n_angles..].copy_from_slice(&slide_guess);
         }
+        // The guessed pose is the builder's, and the reference is this linkage's.
+        cfg.set_owner(linkage.family);
         linkage
             .newton(theta0, &mut cfg, &mut linkage.new_scratch())
             .map_err(|e| linkage.name_joints(e))?;
@@ -181,12 +185,10 @@ impl PlanarLinkage {
         };
         if let Some(plan) = &linkage.plan {
             let mut ds = plan.scratch(n_bodies, n_q);
-            *cfg.dyads_mut() = plan.reference_states(&linkage.context(), theta0, &mut ds)?;
+            cfg.branch_mut().dyads = plan.reference_states(&linkage.context(), theta0, &mut ds)?;
             if restated {
                 // A stated mode differs from the guessed pose's: assemble it.
                 plan.solve(&linkage.context(), theta0, &mut cfg, &mut ds)?;
-                // det Φ_q's sign belonged to the guessed pose: unknown for this one.
-                cfg.set_branch_sign(0.0);
             }
         }
         linkage.reference = cfg;
@@ -210,6 +212,7 @@ impl PlanarLinkage {
             sc: vec![(0.0, 1.0); self.names.len()],
             origin: vec![Vec2::zeros(); self.names.len()],
             prev: None,
+            last: (f64::NAN, vec![0.0; n]),
             dyad: self
                 .plan
                 .as_ref()
@@ -242,7 +245,7 @@ impl PlanarLinkage {
     /// The closed-form dyads of the solve plan, in solve order, each with its joints, its
     /// bodies and its assembly mode in the reference pose, and whether that mode was
     /// stated ([`PlanarBuilder::assembly`]) or read off the approximate pose. Empty when
-    /// nothing decomposes into dyads. [`Configuration::assembly_modes`] gives the modes
+    /// nothing decomposes into dyads. [`Configuration::branch`] gives the modes
     /// along a motion (they flip at change points).
     pub fn branches(&self) -> Vec<DyadBranch> {
         self.plan.as_ref().map_or_else(Vec::new, |p| p.branches())
@@ -477,7 +480,7 @@ impl PlanarLinkage {
         };
         let result = result.and_then(|sign| {
             self.coefficients(theta, &q, cfg, s);
-            cfg.set_branch_sign(sign);
+            cfg.branch_mut().jacobian_sign = sign;
             cfg.check_finite(theta).inspect_err(|_| cfg.invalidate())
         });
         s.q = q;
@@ -538,7 +541,7 @@ impl PlanarLinkage {
         s.rhs.iter_mut().for_each(|x| *x = 0.0);
         s.rhs[n - 1] = 1.0;
         s.lu.solve(&mut s.rhs, &mut s.tmp);
-        let parts = cfg.parts_mut();
+        let parts = cfg.solver_parts();
         parts.q.copy_from_slice(q);
         parts.q_h.copy_from_slice(&s.rhs);
         // Second order: γ, the second directional derivative of Φ along q′.
@@ -595,8 +598,8 @@ impl PlanarLinkage {
             child.origin_h = pd - cd;
             child.origin_h_prime = pdd - cdd;
         }
-        cfg.rotations_mut().copy_from_slice(&s.sc);
-        cfg.mark_solved(theta);
+        parts.rotations.copy_from_slice(&s.sc);
+        cfg.mark_solved_as_written(theta);
     }
 
     fn solve_inner(&self, theta: f64, cfg: &mut Configuration, s: &mut Scratch) -> Result<()> {
@@ -656,7 +659,7 @@ impl PlanarLinkage {
             // The solution waits in the scratch until the branch check has passed: `cfg`
             // still holds the previous one, so a halving needs no copy of it.
             outcome = plan.solve_scratch(&cx, theta, cfg, ds);
-            let sign = cfg.branch_sign();
+            let sign = cfg.branch().jacobian_sign;
             jump = match outcome {
                 Ok(()) => {
                     let before = (
@@ -700,7 +703,7 @@ impl PlanarLinkage {
                         prev.coordinates_h(),
                         prev.coordinates_h_prime(),
                     ),
-                    (prev.branch_sign(), cfg.branch_sign()),
+                    (prev.branch().jacobian_sign, cfg.branch().jacobian_sign),
                     cfg.coordinates(),
                 ),
                 Err(Error::ClosureFailed { .. }) if depth < 12 => Some(Error::ClosureFailed {
@@ -890,22 +893,31 @@ impl PlanarLinkage {
         if config.owner() != Some(self.family) {
             self.adopt(config)?;
         }
-        if config.is_solved() && config.theta() == theta && config.solver() == self.id {
-            // Already this linkage's solution at exactly this input (an integrator's
-            // event check after its last stage): solving again would reproduce it.
-            return Ok(());
-        }
-        let r = workspace::with(
+        workspace::with(
             &SCRATCH,
             self.id,
             || self.new_scratch(),
-            |s| self.solve_inner(theta, config, s),
+            |s| {
+                if config.is_solved()
+                    && config.theta() == theta
+                    && s.last.0 == theta
+                    && config.coordinates() == &s.last.1[..]
+                {
+                    // The solution this linkage last found, at exactly this input (an
+                    // integrator's event check after its last stage): solving again
+                    // would reproduce it.
+                    return Ok(());
+                }
+                let r = self.solve_inner(theta, config, s);
+                s.last.0 = f64::NAN;
+                if r.is_ok() {
+                    s.last.0 = theta;
+                    s.last.1.copy_from_slice(config.coordinates());
+                }
+                r
+            },
         )
-        .map_err(|e| self.name_joints(e));
-        if r.is_ok() {
-            config.set_solver(self.id);
-        }
-        r
+        .map_err(|e| self.name_joints(e))
     }
 }
 

@@ -132,7 +132,7 @@ impl Linkage for SliderCrank {
         let h3p = (r * st + l * sin3 * h3 * h3) / (l * cos3);
         let xh = -r * st - l * sin3 * h3;
         let xhh = -r * ct - l * cos3 * h3 * h3 - l * sin3 * h3p;
-        let parts = config.parts_mut();
+        let parts = config.solver_parts();
         parts.q.copy_from_slice(&[theta, phi3, 0.0, x]);
         parts.q_h.copy_from_slice(&[1.0, h3, 0.0, xh]);
         parts.q_h_prime.copy_from_slice(&[0.0, h3p, 0.0, xhh]);
@@ -151,11 +151,14 @@ impl Linkage for SliderCrank {
             origin_h: Vec2::new(xh, 0.0),
             origin_h_prime: Vec2::new(xhh, 0.0),
         };
+        parts
+            .rotations
+            .copy_from_slice(&[(0.0, 1.0), (st, ct), (sin3, cos3), (0.0, 1.0)]);
         if let Err(e) = config.check_finite(theta) {
             config.invalidate();
             return Err(e);
         }
-        config.mark_solved(theta);
+        config.mark_solved_as_written(theta);
         Ok(())
     }
 }
