@@ -1,5 +1,5 @@
 //! Small numeric helpers shared by the layers: 2-vectors, a one-reduction sin/cos and an
-//! allocation-free dense LU.
+//! allocation-free LU that skips structural zeros.
 
 /// A plane vector, m (or m per unit of input for coefficients).
 pub type Vec2 = nalgebra::Vector2<f64>;
@@ -191,20 +191,33 @@ fn kernel_cos(x: f64, y: f64) -> f64 {
     w + (((1.0 - w) - hz) + (z * r - x * y))
 }
 
-/// Dense square LU factorisation with partial pivoting, in place, allocation-free after
-/// construction.
+/// Square LU factorisation with partial pivoting, in place, allocation-free after
+/// construction, that skips structural zeros.
+///
+/// Each pivot row updates the rows below it only in its own non-zero columns, and back
+/// substitution reads only those, so a sparse matrix (a loop-closure Jacobian, whose loop
+/// rows touch only that loop's links; the Newton–Euler matrix of the force analysis, at
+/// most six non-zeros per column in 3(N − 1) rows) costs what its fill-in costs rather
+/// than n³/3. The skipped products are exact zeros, so the result is the dense
+/// elimination's to the bit. For n = 2 (the structural solver's reduced Newton) the same
+/// operations are unrolled.
 #[derive(Debug, Clone)]
 pub(crate) struct DenseLu {
     n: usize,
     /// Row-major n×n matrix, overwritten by L (unit lower, below diagonal) and U.
-    pub(crate) a: Vec<f64>,
+    a: Vec<f64>,
     perm: Vec<usize>,
+    /// U's non-zero columns right of the diagonal, pivot row after pivot row (n > 2).
+    nz: Vec<usize>,
+    /// Where each pivot row's columns start in `nz` (n + 1 entries after a factorisation).
+    starts: Vec<usize>,
 }
 
 /// What the factorisation found about the matrix.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Pivots {
-    /// Largest |pivot| / smallest |pivot| (∞ when a pivot is exactly zero).
+    /// Largest |pivot| / smallest |pivot| (∞ when a pivot is exactly zero): a cheap
+    /// condition measure, which for a well-scaled matrix tracks the 1-norm condition number.
     pub(crate) ratio: f64,
     /// Original row index of the smallest pivot.
     pub(crate) weakest_row: usize,
@@ -218,6 +231,8 @@ impl DenseLu {
             n,
             a: vec![0.0; n * n],
             perm: (0..n).collect(),
+            nz: Vec::with_capacity(n * n.saturating_sub(1) / 2),
+            starts: Vec::with_capacity(n + 1),
         }
     }
 
@@ -235,19 +250,47 @@ impl DenseLu {
         self.a.iter_mut().for_each(|x| *x = 0.0);
     }
 
-    /// Factorises the matrix in place and reports the pivot ratio (a cheap condition
-    /// measure: for a well-scaled matrix it tracks the 1-norm condition number).
+    /// Factorises the matrix in place and reports its pivots; [`Self::solve`] then solves
+    /// with it, as often as needed.
     pub(crate) fn factor(&mut self) -> Pivots {
         if self.n == 2 {
             return self.factor2();
         }
-        let n = self.n;
-        for (i, p) in self.perm.iter_mut().enumerate() {
+        self.eliminate(None)
+    }
+
+    /// Factorises and solves A·x = b in one pass, the row operations applied to `b` as
+    /// they are made: `b` becomes x when the pivot ratio is finite (the caller checks it;
+    /// `b` is meaningless otherwise). For one right-hand side, cheaper than
+    /// [`Self::factor`] and [`Self::solve`].
+    pub(crate) fn factor_solve(&mut self, b: &mut [f64]) -> Pivots {
+        let pivots = self.eliminate(Some(&mut *b));
+        if pivots.ratio.is_finite() {
+            self.back_substitute(&mut b[..self.n]);
+        }
+        pivots
+    }
+
+    /// Gaussian elimination with partial pivoting (the first largest |entry| of the column
+    /// pivots), updating only the pivot row's non-zero columns; `rhs` takes the row swaps
+    /// and operations as they are made.
+    fn eliminate(&mut self, mut rhs: Option<&mut [f64]>) -> Pivots {
+        let Self {
+            n,
+            a,
+            perm,
+            nz,
+            starts,
+        } = self;
+        let n = *n;
+        for (i, p) in perm.iter_mut().enumerate() {
             *p = i;
         }
+        nz.clear();
+        starts.clear();
         let (mut max_piv, mut min_piv, mut weakest) = (0.0f64, f64::INFINITY, 0usize);
         let mut det_sign = 1.0;
-        let a = &mut self.a[..n * n];
+        let a = &mut a[..n * n];
         for k in 0..n {
             let mut p = k;
             let mut best = a[k * n + k].abs();
@@ -261,32 +304,43 @@ impl DenseLu {
             if p != k {
                 let (top, bottom) = a.split_at_mut(p * n);
                 top[k * n..k * n + n].swap_with_slice(&mut bottom[..n]);
-                self.perm.swap(k, p);
+                perm.swap(k, p);
                 det_sign = -det_sign;
+                if let Some(b) = rhs.as_deref_mut() {
+                    b.swap(k, p);
+                }
             }
             det_sign *= a[k * n + k].signum();
             max_piv = max_piv.max(best);
             if best < min_piv {
                 min_piv = best;
-                weakest = self.perm[k];
+                weakest = perm[k];
             }
+            let first = nz.len();
+            starts.push(first);
             if best == 0.0 {
                 det_sign = 0.0;
                 continue;
             }
-            let inv = 1.0 / a[k * n + k];
             let (upper, lower) = a.split_at_mut((k + 1) * n);
-            let pivot_row = &upper[k * n + k + 1..k * n + n];
-            for row in lower.chunks_exact_mut(n) {
-                let f = row[k] * inv;
-                if f != 0.0 {
+            let pivot_row = &upper[k * n..k * n + n];
+            nz.extend((k + 1..n).filter(|&c| pivot_row[c] != 0.0));
+            let cols = &nz[first..];
+            let inv = 1.0 / pivot_row[k];
+            for (r, row) in (k + 1..).zip(lower.chunks_exact_mut(n)) {
+                if row[k] != 0.0 {
+                    let f = row[k] * inv;
                     row[k] = f;
-                    for (x, &u) in row[k + 1..].iter_mut().zip(pivot_row) {
-                        *x -= f * u;
+                    for &c in cols {
+                        row[c] -= f * pivot_row[c];
+                    }
+                    if let Some(b) = rhs.as_deref_mut() {
+                        b[r] -= f * b[k];
                     }
                 }
             }
         }
+        starts.push(nz.len());
         let ratio = if min_piv > 0.0 {
             max_piv / min_piv
         } else {
@@ -296,6 +350,18 @@ impl DenseLu {
             ratio,
             weakest_row: weakest,
             det_sign,
+        }
+    }
+
+    /// Solves U·x = y in place (y becomes x), over U's non-zero columns only.
+    fn back_substitute(&self, y: &mut [f64]) {
+        let n = self.n;
+        for k in (0..n).rev() {
+            let row = &self.a[k * n..k * n + n];
+            let s = self.nz[self.starts[k]..self.starts[k + 1]]
+                .iter()
+                .fold(y[k], |s, &c| s - row[c] * y[c]);
+            y[k] = s / row[k];
         }
     }
 
@@ -360,9 +426,7 @@ impl DenseLu {
         }
     }
 
-    #[allow(clippy::needless_range_loop)]
     /// Solves A·x = b in place (b becomes x) with the factorisation; `tmp` has length n.
-    #[allow(clippy::needless_range_loop)] // triangular index loops read clearer as ranges
     pub(crate) fn solve(&self, b: &mut [f64], tmp: &mut [f64]) {
         let n = self.n;
         if n == 2 {
@@ -381,21 +445,13 @@ impl DenseLu {
             *t = b[p];
         }
         for i in 0..n {
-            let row = &a[i * n..i * n + i];
-            let s = row
+            let s = a[i * n..i * n + i]
                 .iter()
                 .zip(&tmp[..i])
                 .fold(tmp[i], |s, (l, x)| s - l * x);
             tmp[i] = s;
         }
-        for i in (0..n).rev() {
-            let row = &a[i * n + i + 1..i * n + n];
-            let s = row
-                .iter()
-                .zip(&tmp[i + 1..])
-                .fold(tmp[i], |s, (u, x)| s - u * x);
-            tmp[i] = s / a[i * n + i];
-        }
+        self.back_substitute(tmp);
         b[..n].copy_from_slice(tmp);
     }
 }
@@ -599,6 +655,52 @@ mod tests {
         let piv = lu.factor();
         assert_eq!(piv.det_sign, 0.0);
         assert_eq!(piv.ratio, f64::INFINITY);
+        assert_eq!(piv.weakest_row, 0);
+    }
+
+    #[test]
+    fn lu_solves_a_sparse_permuted_system_in_one_pass_and_flags_a_singular_one() {
+        let m = [
+            [0.0, 2.0, 0.0, 1.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 3.0, 1.0],
+            [4.0, 0.0, 1.0, 0.0],
+        ];
+        let x = [1.0, -2.0, 0.5, 3.0];
+        let b: Vec<f64> = m
+            .iter()
+            .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
+            .collect();
+        let mut lu = DenseLu::new(4);
+        for (r, row) in m.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                lu.add(r, c, *v);
+            }
+        }
+        let mut one_pass = b.clone();
+        let piv = lu.factor_solve(&mut one_pass);
+        assert!(piv.ratio.is_finite());
+        // Two row swaps (0 ↔ 3, then 1 ↔ 3): det = +2.
+        assert_eq!(piv.det_sign, 1.0);
+        for i in 0..4 {
+            assert!((one_pass[i] - x[i]).abs() < 1e-14, "{i}: {}", one_pass[i]);
+        }
+        // Factor, then solve: the same operations, so the same bits.
+        let mut two_pass = b.clone();
+        lu.solve(&mut two_pass, &mut [0.0; 4]);
+        for i in 0..4 {
+            assert_eq!(two_pass[i].to_bits(), one_pass[i].to_bits(), "{i}");
+        }
+        lu.clear();
+        lu.add(0, 0, 1.0);
+        lu.add(1, 0, 2.0);
+        lu.add(0, 1, 1.0);
+        lu.add(1, 1, 2.0);
+        lu.add(2, 2, 1.0);
+        lu.add(3, 3, 1.0);
+        let piv = lu.factor_solve(&mut [1.0; 4]);
+        assert!(piv.ratio.is_infinite());
+        assert_eq!(piv.det_sign, 0.0);
         assert_eq!(piv.weakest_row, 0);
     }
 }

@@ -13,7 +13,6 @@
 //! couple; a rolling contact's normal and tangential force) and one for the drive: 3(N − 1)
 //! equations for 2J + 1 unknowns, square exactly when the mobility is 1.
 
-mod elimination;
 mod reactions;
 
 pub use reactions::{GroundReaction, JointReaction, Reactions};
@@ -22,7 +21,7 @@ use crate::eom::GeneralisedEom;
 use crate::error::{finite, positive, Error};
 use crate::kinematics::Configuration;
 use crate::linkage::{JointId, JointKind, JointView, Linkage, Topology};
-use crate::math::{perp, rotate, rotate_sc, Vec2};
+use crate::math::{perp, rotate, rotate_sc, DenseLu, Vec2};
 use crate::Result;
 use reactions::{cross, Column};
 
@@ -570,7 +569,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
 /// scaled by the length scale) with `sign` to the three rows of `body` (none for the
 /// ground).
 fn add_column(
-    lu: &mut elimination::Elimination,
+    lu: &mut DenseLu,
     body: usize,
     k: usize,
     col: &Column,

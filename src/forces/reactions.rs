@@ -1,10 +1,9 @@
 //! The results of a force analysis: one reaction per joint, the drive effort and the
 //! shaking force and moment on the frame.
 
-use super::elimination::Elimination;
 use crate::eom::Wrench;
 use crate::linkage::{JointId, JointKind};
-use crate::math::Vec2;
+use crate::math::{DenseLu, Vec2};
 
 /// The force one joint transmits, at one state.
 ///
@@ -91,7 +90,7 @@ pub struct Reactions {
 
 #[derive(Debug, Clone)]
 pub(crate) struct Scratch {
-    pub(crate) lu: Elimination,
+    pub(crate) lu: DenseLu,
     pub(crate) rhs: Vec<f64>,
     pub(crate) cg: Vec<Vec2>,
     pub(crate) sc: Vec<(f64, f64)>,
@@ -123,7 +122,7 @@ impl Reactions {
             shaking_force: Vec2::zeros(),
             shaking_moment: 0.0,
             scratch: Scratch {
-                lu: Elimination::new(n),
+                lu: DenseLu::new(n),
                 rhs: vec![0.0; n],
                 cg: vec![Vec2::zeros(); bodies],
                 sc: vec![(0.0, 1.0); bodies],
