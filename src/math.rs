@@ -198,16 +198,17 @@ fn kernel_cos(x: f64, y: f64) -> f64 {
 /// substitution reads only those, so a sparse matrix (a loop-closure Jacobian, whose loop
 /// rows touch only that loop's links; the Newton–Euler matrix of the force analysis, at
 /// most six non-zeros per column in 3(N − 1) rows) costs what its fill-in costs rather
-/// than n³/3. The skipped products are exact zeros, so the result is the dense
-/// elimination's to the bit. For n = 2 (the structural solver's reduced Newton) the same
-/// operations are unrolled.
+/// than n³/3. The skipped products are exact zeros, so the results are the dense
+/// elimination's bits (a zero's sign aside: −0 − f·0 can be +0). For n = 2 (the structural
+/// solver's reduced Newton) the same operations are unrolled.
 #[derive(Debug, Clone)]
 pub(crate) struct DenseLu {
     n: usize,
     /// Row-major n×n matrix, overwritten by L (unit lower, below diagonal) and U.
     a: Vec<f64>,
     perm: Vec<usize>,
-    /// U's non-zero columns right of the diagonal, pivot row after pivot row (n > 2).
+    /// U's non-zero columns right of the diagonal, pivot row after pivot row (not used by
+    /// the unrolled n = 2).
     nz: Vec<usize>,
     /// Where each pivot row's columns start in `nz` (n + 1 entries after a factorisation).
     starts: Vec<usize>,
