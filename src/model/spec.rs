@@ -481,6 +481,9 @@ pub struct Dopri5Spec {
 }
 
 /// Variable-order Adams–Bashforth–Moulton: DOPRI5's settings plus the highest order.
+// DOPRI5's four fields are repeated, not `#[serde(flatten)]`ed: flattened, an unknown key
+// is still refused, but a wrong type inside them loses its path (`run.integrator` instead
+// of `run.integrator.rtol`), the flattened values being read after serde_path_to_error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AdamsSpec {
