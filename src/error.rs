@@ -47,6 +47,22 @@ pub enum Error {
         /// Identity of the linkage it was passed to.
         linkage: u64,
     },
+    /// An id made by one builder was given to a linkage (or its configuration) of
+    /// another: a [`BodyId`](crate::BodyId) or [`JointId`](crate::JointId) names a part of
+    /// the linkages its builder builds. A plain index (`BodyId::new`) is not checked.
+    #[error("{item}: {kind} id {index} was made by builder {builder}, not by builder {expected} of this linkage")]
+    ForeignId {
+        /// Where the id was used.
+        item: String,
+        /// `"body"` or `"joint"`.
+        kind: &'static str,
+        /// The id's index.
+        index: usize,
+        /// Identity of the builder that made the id.
+        builder: u64,
+        /// Identity of the builder of the linkage it was given to.
+        expected: u64,
+    },
     /// The topology has the wrong mobility: a single-DOF solver needs F = 1.
     #[error("mobility F = {mobility} (Grübler–Kutzbach: 3(N−1) − 2J₁ − J₂ with N = {links}, J₁ = {lower_pairs}, J₂ = {higher_pairs}); a single-input linkage needs F = 1")]
     Mobility {

@@ -36,8 +36,8 @@ pub use kinematics::{
     BodyKinematics, BodyPoint, Branch, Configuration, Orientation, PointKinematics,
 };
 pub use linkage::{
-    Assembly, BodyId, BranchSource, ChangePoints, DyadBranch, DyadKind, FourBar, GrashofClass,
-    InputInterval, InputRange, JointId, JointKind, Linkage, PlanarBuilder, PlanarLinkage,
-    PoseBuilder, PoseJoint, SliderCrank, SolveMethod, SolverOptions, Topology,
+    Assembly, Bodies, BodyId, BranchSource, ChangePoints, DyadBranch, DyadKind, FourBar,
+    GrashofClass, InputInterval, InputRange, JointId, JointKind, Linkage, PlanarBuilder,
+    PlanarLinkage, PoseBuilder, PoseJoint, SliderCrank, SolveMethod, SolverOptions, Topology,
 };
 pub use math::{length, perp, rotate, Vec2};

@@ -109,7 +109,7 @@ fn slider_input(linkage: &PlanarLinkage) -> bool {
     let joints = linkage.joints();
     linkage
         .input_joint()
-        .and_then(|j| joints.get(j.0))
+        .and_then(|j| joints.get(j.index()))
         .is_some_and(|v| matches!(v.kind, JointKind::Prismatic { .. }))
 }
 
@@ -160,7 +160,7 @@ fn grashof(linkage: &PlanarLinkage) -> Option<GrashofClass> {
     {
         return None;
     }
-    let input = &joints[linkage.input_joint()?.0];
+    let input = &joints[linkage.input_joint()?.index()];
     if input.a != 0 && input.b != 0 {
         return None;
     }

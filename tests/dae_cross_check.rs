@@ -27,6 +27,7 @@ mod common;
 
 use common::{four_bar_masses, tight, Reduced};
 use linkdyn::integrate::{Dopri5, Report};
+use linkdyn::BodyId;
 use linkdyn::{
     Assembly, FourBar, GeneralisedEom, Gravity, Linkage, MassProperties, Torque, TorqueLaw,
     TorsionSpringDamper, Vec2,
@@ -143,8 +144,8 @@ fn reduced_eom_matches_the_lagrange_multiplier_dae_to_a_microradian_over_two_sec
         .with_load(Torque::new(1, 0, TorqueLaw::Constant(DRIVE)).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 3,
+            a: BodyId::GROUND,
+            b: BodyId::new(3),
             stiffness: k,
             rest_angle: phi0,
             damping,

@@ -9,6 +9,7 @@ use common::{
     Reduced,
 };
 use linkdyn::integrate::{Dopri5, Report, Rk4, Rk4Options, State};
+use linkdyn::BodyId;
 use linkdyn::{
     reference, Assembly, FourBar, GeneralisedEom, Gravity, Linkage, MassProperties, SliderCrank,
     SpringDamper, Torque, TorqueLaw, TorsionSpringDamper, Vec2,
@@ -222,8 +223,8 @@ fn driven_damped_four_bar(drive_torque: f64) -> GeneralisedEom<FourBar> {
         )
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 3,
+            a: BodyId::GROUND,
+            b: BodyId::new(3),
             stiffness: 0.2,
             rest_angle: 1.5,
             damping: 0.004,

@@ -4,6 +4,7 @@
 //! mutants of `src/eom/mod.rs` that no test noticed).
 
 use linkdyn::eom::VANISHING_INERTIA;
+use linkdyn::BodyId;
 use linkdyn::{
     Assembly, BodyKinematics, Configuration, Error, FourBar, GeneralisedEom, Gravity, Linkage,
     MassProperties, Torque, TorqueLaw, TorsionSpringDamper, Vec2,
@@ -23,8 +24,8 @@ fn masses() -> Vec<MassProperties> {
 }
 
 const SPRING: TorsionSpringDamper = TorsionSpringDamper {
-    a: 1,
-    b: 2,
+    a: BodyId::new(1),
+    b: BodyId::new(2),
     stiffness: 0.7,
     rest_angle: 0.2,
     damping: 0.05,

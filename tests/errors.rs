@@ -106,7 +106,7 @@ fn non_finite_input_is_an_invalid_parameter() {
 #[test]
 fn unknown_body_is_an_unknown_index() {
     let (mut b, a) = four_bar_parts(Vec2::new(0.09, 0.0));
-    b.revolute(BodyId(17), Vec2::zeros(), G, Vec2::new(0.3, 0.0));
+    b.revolute(BodyId::new(17), Vec2::zeros(), G, Vec2::new(0.3, 0.0));
     b.input(a, 0.0);
     // 17 bodies do not exist; the count (5 links, 5 pairs → F = −1) is checked first, so
     // replace a pair to keep F = 1.
@@ -117,7 +117,7 @@ fn unknown_body_is_an_unknown_index() {
     let a2 = b2.revolute(G, Vec2::zeros(), crank, Vec2::zeros());
     b2.revolute(crank, Vec2::new(0.03, 0.0), coupler, Vec2::zeros());
     b2.revolute(coupler, Vec2::new(0.09, 0.0), rocker, Vec2::new(0.07, 0.0));
-    b2.revolute(BodyId(17), Vec2::new(0.10, 0.0), rocker, Vec2::zeros());
+    b2.revolute(BodyId::new(17), Vec2::new(0.10, 0.0), rocker, Vec2::zeros());
     b2.input(a2, 0.0);
     match b2.build() {
         Err(Error::UnknownIndex {
@@ -174,7 +174,7 @@ fn missing_or_unknown_input_is_an_unknown_index() {
         other => panic!("{other:?}"),
     }
     let (mut b, _) = four_bar_parts(Vec2::new(0.09, 0.0));
-    b.input(linkdyn::JointId(9), 0.0);
+    b.input(linkdyn::JointId::new(9), 0.0);
     assert!(matches!(
         b.build(),
         Err(Error::UnknownIndex {

@@ -44,7 +44,7 @@ fn check_fd(pl: &PlanarLinkage, th: f64, extra: &[BodyPoint]) {
     let mut points: Vec<BodyPoint> = extra.to_vec();
     for i in 1..pl.body_count() {
         points.push(BodyPoint {
-            body: BodyId(i),
+            body: BodyId::new(i),
             local: Vec2::new(0.7, -0.4) * scale,
         });
     }

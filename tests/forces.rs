@@ -10,6 +10,7 @@ use linkdyn::forces::{ForceAnalysis, Reactions};
 use linkdyn::reference;
 use linkdyn::walking::jansen;
 use linkdyn::walking::jansen::JansenDimensions;
+use linkdyn::BodyId;
 use linkdyn::*;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
@@ -54,7 +55,7 @@ fn all_wrenches<L: Linkage>(
         out.push((j.b, -j.force, j.point, -j.moment));
     }
     let views = eom.linkage().joints();
-    let d = &views[r.drive_joint().0];
+    let d = &views[r.drive_joint().index()];
     match d.kind {
         JointKind::Prismatic { direction } => {
             let dir = rotate(cfg.body(d.a).angle, direction);
@@ -152,7 +153,7 @@ fn four_bar_matches_nortons_matrix_method() {
         .with_load(Gravity::down(G).unwrap())
         .unwrap()
         .with_load(PointForce {
-            body: 2,
+            body: BodyId::new(2),
             point: p_local,
             force: f_p,
         })
@@ -282,7 +283,7 @@ fn slider_crank_matches_nortons_matrix_method() {
         .with_load(Gravity::down(G).unwrap())
         .unwrap()
         .with_load(PointForce {
-            body: 3,
+            body: BodyId::new(3),
             point: Vec2::zeros(),
             force: gas,
         })
@@ -455,15 +456,15 @@ fn loaded(linkage: PlanarLinkage, seed: f64) -> GeneralisedEom<PlanarLinkage> {
         )
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 1,
-            b: 2,
+            a: BodyId::new(1),
+            b: BodyId::new(2),
             stiffness: 0.2,
             rest_angle: 0.3,
             damping: 0.01,
         })
         .unwrap()
         .with_load(PointForce {
-            body: 2,
+            body: BodyId::new(2),
             point: Vec2::new(0.02, 0.01),
             force: Vec2::new(-1.5, 0.7),
         })
@@ -688,9 +689,9 @@ fn drive_on_the_rocker_is_undetermined_where_the_rocker_reverses() {
     );
     let fa = ForceAnalysis::new(&eom)
         .unwrap()
-        .with_drive(JointId(3))
+        .with_drive(JointId::new(3))
         .unwrap();
-    assert_eq!(fa.drive_joint(), JointId(3));
+    assert_eq!(fa.drive_joint(), JointId::new(3));
     // Find a crank angle where the rocker's h changes sign (a limit position of the rocker:
     // crank and coupler aligned), by bisection.
     let mut cfg = eom.linkage().configuration();
@@ -802,13 +803,13 @@ fn bad_state_and_unknown_loads_are_typed_errors() {
         Err(Error::UnknownIndex { .. })
     ));
     assert!(matches!(
-        fa.clone().with_drive(JointId(9)),
+        fa.clone().with_drive(JointId::new(9)),
         Err(Error::UnknownIndex { index: 9, .. })
     ));
     let wheel_eom = GeneralisedEom::new(rolling_wheel(), masses_for(4, 0.0)).unwrap();
     let wheel = ForceAnalysis::new(&wheel_eom).unwrap();
     assert!(matches!(
-        wheel.with_drive(JointId(3)),
+        wheel.with_drive(JointId::new(3)),
         Err(Error::UnknownIndex { .. })
     ));
     let opaque = crank_rocker_eom([Vec2::zeros(); 3], [0.1, 0.3, 0.2], [1e-5, 2e-4, 1e-4])

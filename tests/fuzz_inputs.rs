@@ -306,7 +306,7 @@ proptest! {
         let v = |p: (f64, f64)| Vec2::new(p.0, p.1);
         let mut joints = Vec::new();
         for p in &pairs {
-            let (a, bb) = (BodyId(p.a), BodyId(p.b));
+            let (a, bb) = (BodyId::new(p.a), BodyId::new(p.b));
             let j = match p.kind {
                 0 | 1 => b.revolute(a, v(p.pa), bb, v(p.pb)),
                 2 => b.prismatic(a, v(p.pa), v(p.dir), bb, v(p.pb), p.extra),

@@ -168,7 +168,7 @@ fn bodies_by_index_id_and_try_body_agree() {
     // The crank turns with the input; the others have moved off the zero pose.
     assert!((cfg.body(1).angle - 0.3).abs() < 1e-12);
     for k in 0..4 {
-        assert_eq!(cfg[BodyId(k)], cfg.bodies()[k]);
+        assert_eq!(cfg[BodyId::new(k)], cfg.bodies()[k]);
         assert_eq!(*cfg.try_body(k).expect("a body"), cfg.bodies()[k]);
         assert_eq!(*cfg.body(k), cfg.bodies()[k]);
         if k > 0 {

@@ -4,6 +4,7 @@
 
 use linkdyn::integrate::{Dopri5Options, Termination};
 use linkdyn::simulate::{InitialState, Method, Sample, Simulation, SimulationOptions};
+use linkdyn::BodyId;
 use linkdyn::{
     reference, Assembly, GeneralisedEom, Gravity, Linkage, MassProperties, PlanarLinkage, Torque,
     TorqueLaw, TorsionSpringDamper, Vec2,
@@ -33,8 +34,8 @@ fn driven_four_bar() -> GeneralisedEom<PlanarLinkage> {
         .with_load(Torque::new(1, 0, motor).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 3,
+            a: BodyId::GROUND,
+            b: BodyId::new(3),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: 5e-4,

@@ -7,6 +7,7 @@ use linkdyn::simulate::{
     Handler, InitialState, Method, OnUnstable, PeriodicOptions, PeriodicOrbit, Simulation,
     SimulationOptions, UserEvent,
 };
+use linkdyn::BodyId;
 use linkdyn::{
     reference, Assembly, Error, GeneralisedEom, Gravity, Linkage, MassProperties, PlanarLinkage,
     Torque, TorqueLaw, TorsionSpringDamper, Vec2,
@@ -233,8 +234,8 @@ fn orbit_with_position_loads_and_a_damper_is_the_theta_domain_solution() {
         .with_load(Torque::new(1, 0, TorqueLaw::Constant(0.08)).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 3,
+            a: BodyId::GROUND,
+            b: BodyId::new(3),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: 0.04,
@@ -377,8 +378,8 @@ fn settling_from_rest_takes_the_periods_the_multiplier_predicts() {
 fn a_damped_undriven_four_bar_stalls_with_its_error() {
     let eom = four_bar(1e-3)
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 1,
+            a: BodyId::GROUND,
+            b: BodyId::new(1),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: 1.0,

@@ -321,8 +321,8 @@ fn phased_runs_share_the_sample_cap_and_refuse_unbookable_exact_work() {
     // A viscous damper has no exact work: exact booking refuses it rather than drop it.
     let damped = four_bar_eom()
         .with_load(linkdyn::TorsionSpringDamper {
-            a: 0,
-            b: 1,
+            a: BodyId::GROUND,
+            b: BodyId::new(1),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: 0.01,

@@ -152,7 +152,7 @@ fn a_bad_pose_is_a_typed_error() {
     ));
     let mut pb = PoseBuilder::new();
     let crank = pb.body("crank");
-    pb.revolute(BodyId(5), crank, Vec2::zeros());
+    pb.revolute(BodyId::new(5), crank, Vec2::zeros());
     assert!(matches!(
         pb.to_builder(),
         Err(linkdyn::Error::UnknownIndex { index: 5, .. })

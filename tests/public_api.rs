@@ -40,7 +40,7 @@ fn multiple_joint_of_four_bodies_solves_over_a_turn() -> Result<(), linkdyn::Err
         for (k, &p) in psi.iter().enumerate() {
             // In a frame turned by ψ the k-th loop is the textbook four-bar at θ − ψ.
             let cf = closed.solve_new(theta - p)?;
-            let got = cfg.body(rockers[k].0);
+            let got = cfg.body(rockers[k].index());
             let d = (got.angle - (cf.body(3).angle + p)).rem_euclid(TAU);
             assert!(d.min(TAU - d) < 1e-10, "rocker {k} at θ = {theta}");
             assert!((got.h - cf.body(3).h).abs() < 1e-10);

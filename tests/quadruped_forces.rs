@@ -47,7 +47,7 @@ fn ground_reactions_match_the_momentum_balance_over_a_support_phase() {
         let ground: Vec<_> = r.ground_reactions().collect();
         assert_eq!(ground.len(), 2, "foot pin and wheel contact");
         let foot = ground.iter().find(|g| g.joint == sl.foot_joint).unwrap();
-        let wheel = ground.iter().find(|g| g.joint.0 == rolling).unwrap();
+        let wheel = ground.iter().find(|g| g.joint.index() == rolling).unwrap();
         worst = worst
             .max((foot.force - s.foot_force).norm())
             .max((wheel.force - s.wheel_force).norm());

@@ -102,7 +102,7 @@ fn six_bars_assemble_over_full_turns_in_both_directions() {
             }
             // Back where it started after a full turn: the same branch.
             let start = sb.linkage.reference();
-            let out = sb.output.0;
+            let out = sb.output.index();
             let d = (cfg.body(out).angle - start.body(out).angle).rem_euclid(std::f64::consts::TAU);
             assert!(d.min(std::f64::consts::TAU - d) < 1e-9);
             let e = sb.coupler_point.kinematics(&cfg).position;

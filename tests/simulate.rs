@@ -42,8 +42,8 @@ fn driven_damped() -> GeneralisedEom<PlanarLinkage> {
         .with_load(Torque::new(1, 0, motor).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 3,
+            a: BodyId::GROUND,
+            b: BodyId::new(3),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: 2e-4,

@@ -3,6 +3,7 @@
 
 use linkdyn::integrate::Dopri5Options;
 use linkdyn::simulate::{InitialState, Method, Simulation, SimulationOptions};
+use linkdyn::BodyId;
 use linkdyn::{
     reference, Assembly, GeneralisedEom, Gravity, MassProperties, Torque, TorqueLaw,
     TorsionSpringDamper, Vec2,
@@ -34,8 +35,8 @@ fn streamed_run_allocates_the_same_for_any_duration() {
         .with_load(Torque::new(1, 0, motor).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 0,
-            b: 3,
+            a: BodyId::GROUND,
+            b: BodyId::new(3),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: 2e-4,

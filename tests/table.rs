@@ -149,7 +149,7 @@ fn a_slider_input_names_its_units_in_metres() {
     assert!(
         names
             .iter()
-            .any(|n| n == &format!("joint{}_moment_Nm", slide.0)),
+            .any(|n| n == &format!("joint{}_moment_Nm", slide.index())),
         "{names:?}"
     );
 }

@@ -6,6 +6,7 @@ mod common;
 
 use common::{dopri_steps, four_bar_masses, tight};
 use linkdyn::eom::{Extent, TableOptions, TabulatedEom};
+use linkdyn::BodyId;
 use linkdyn::{
     Assembly, Error, FourBar, GeneralisedEom, Gravity, Linkage, Load, LoadContext, SpringDamper,
     Torque, TorqueLaw, TorsionSpringDamper, Vec2,
@@ -199,8 +200,8 @@ fn damper_and_torque_laws_are_evaluated_at_run_time_on_tabulated_factors() {
         .with_load(Torque::new(3, 2, custom).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 2,
-            b: 3,
+            a: BodyId::new(2),
+            b: BodyId::new(3),
             stiffness: 0.5,
             rest_angle: 0.2,
             damping: 0.01,

@@ -141,7 +141,7 @@ fn a_load_on_a_body_that_does_not_exist_is_an_unknown_index() {
     let reaction = Torque::new(1, 4, TorqueLaw::Constant(1.0)).unwrap();
     assert_eq!(unknown_body(eom().with_load(reaction)).0, 4);
     let force = PointForce {
-        body: 5,
+        body: BodyId::new(5),
         point: Vec2::zeros(),
         force: Vec2::new(0.0, -1.0),
     };
@@ -151,8 +151,8 @@ fn a_load_on_a_body_that_does_not_exist_is_an_unknown_index() {
     assert_eq!((index, count), (9, 4));
     assert!(item.contains("spring"), "{item}");
     let torsion = TorsionSpringDamper {
-        a: 0,
-        b: 6,
+        a: BodyId::GROUND,
+        b: BodyId::new(6),
         stiffness: 1.0,
         rest_angle: 0.0,
         damping: 0.0,
@@ -163,7 +163,7 @@ fn a_load_on_a_body_that_does_not_exist_is_an_unknown_index() {
 #[test]
 fn loads_built_as_literals_are_checked_when_added() {
     let force = |point: Vec2, force: Vec2| PointForce {
-        body: 2,
+        body: BodyId::new(2),
         point,
         force,
     };
@@ -173,8 +173,8 @@ fn loads_built_as_literals_are_checked_when_added() {
     let (item, _) = invalid(eom().with_load(force(Vec2::new(0.0, f64::INFINITY), Vec2::zeros())));
     assert!(item.contains("point force: point"), "{item}");
     let spring = |stiffness: f64, free_length: f64, damping: f64| SpringDamper {
-        a: (0, Vec2::new(0.05, 0.05)),
-        b: (3, Vec2::new(0.07, 0.0)),
+        a: (BodyId::GROUND, Vec2::new(0.05, 0.05)),
+        b: (BodyId::new(3), Vec2::new(0.07, 0.0)),
         stiffness,
         free_length,
         damping,

@@ -99,6 +99,9 @@ pub struct Cart {
     pub legs: Vec<JansenLegLinks>,
     dims: JansenDimensions,
     hip_angle: f64,
+    /// The empty builder every standing linkage is cloned from, so that the ids of one
+    /// (the walker keeps the first's) name the bodies of all.
+    standing: PlanarBuilder,
 }
 
 impl Cart {
@@ -130,6 +133,7 @@ impl Cart {
             legs,
             dims,
             hip_angle: letters.hip_angle(),
+            standing: PlanarBuilder::new(),
         })
     }
 
@@ -236,7 +240,7 @@ impl<'c> CartWalker<'c> {
     /// kinematic critical slope of a point mass on the frame).
     pub fn frame_only(mut self) -> Self {
         for (k, m) in self.masses.iter_mut().enumerate() {
-            if k != self.bodies.frame.0 {
+            if k != self.bodies.frame.index() {
                 *m = MassProperties::massless();
             }
         }
@@ -257,7 +261,7 @@ fn build(
     // The walking layer's stance: the foot at x = foot_x and the wheel on the ground.
     let FramePose { pitch, origin } =
         stance(feet[support], WHEEL_AXLE, WHEEL_RADIUS, foot_x, theta)?;
-    let mut b = PlanarBuilder::new();
+    let mut b = cart.standing.clone();
     let frame = b.body("frame", pitch);
     let crank = b.body("crank", pitch + theta);
     let wheel = b.body("wheel", wheel_angle);
@@ -308,12 +312,12 @@ fn masses(
         MassProperties::uniform_bar(per_metre * (b - a).norm(), a, b)
     };
     let mut out = vec![MassProperties::massless(); linkage.body_count()];
-    out[bodies.frame.0] = MassProperties::new(
+    out[bodies.frame.index()] = MassProperties::new(
         FRAME_MASS,
         FRAME_CG,
         FRAME_MASS * FRAME_GYRATION_RADIUS * FRAME_GYRATION_RADIUS,
     )?;
-    out[bodies.wheel.0] = wheel_mass();
+    out[bodies.wheel.index()] = wheel_mass();
     let arms = bodies
         .legs
         .iter()
@@ -321,14 +325,14 @@ fn masses(
             MassProperties::uniform_bar(per_metre * l.b.local.norm(), Vec2::zeros(), l.b.local)
         })
         .collect::<linkdyn::Result<Vec<_>>>()?;
-    out[bodies.crank.0] = MassProperties::combine(&arms);
+    out[bodies.crank.index()] = MassProperties::combine(&arms);
     for leg in &bodies.legs {
         for (link, bars) in leg.links.iter().zip(leg_bars(leg)) {
             let parts = bars
                 .into_iter()
                 .map(|ends| bar(&cfg, *link, ends))
                 .collect::<linkdyn::Result<Vec<_>>>()?;
-            out[link.0] = MassProperties::combine(&parts);
+            out[link.index()] = MassProperties::combine(&parts);
         }
     }
     Ok(out)
@@ -343,7 +347,7 @@ impl Walker for CartWalker<'_> {
     }
     fn wheel(&self) -> Option<Wheel> {
         Some(Wheel {
-            body: self.bodies.wheel.0,
+            body: self.bodies.wheel.index(),
             radius: WHEEL_RADIUS,
             shaft_torque: 0.0,
         })

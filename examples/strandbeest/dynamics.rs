@@ -84,12 +84,12 @@ pub fn run(dir: &Path, cart: &Cart, switch_turns: &[f64]) -> Res<()> {
         .bodies
         .legs
         .iter()
-        .flat_map(|l| l.links.iter().map(|b| m[b.0].mass))
+        .flat_map(|l| l.links.iter().map(|b| m[b.index()].mass))
         .sum();
     println!(
         "masses (assumed): {:.3} kg in all; PVC tube {:.4} kg/m, three legs {:.3} kg, crank {:.3} kg, frame + payload {:.3} kg, wheel {:.3} kg",
-        total, crate::cart::tube_mass_per_metre(), legs, m[idle.bodies.crank.0].mass,
-        m[idle.bodies.frame.0].mass, m[idle.bodies.wheel.0].mass
+        total, crate::cart::tube_mass_per_metre(), legs, m[idle.bodies.crank.index()].mass,
+        m[idle.bodies.frame.index()].mass, m[idle.bodies.wheel.index()].mass
     );
     let moments = scan(cart, &idle, switch_turns)?;
     let start = moments
@@ -258,7 +258,7 @@ fn write_svg(dir: &Path, walker: &CartWalker<'_>, duration: f64) -> Res<()> {
     let mut sketch = linkdyn::draw::Sketch::of(&linkage);
     sketch.pivots.clear();
     let mut d = Drawing::new(sketch).with_camera(Camera::Follow {
-        body: walker.frame().0,
+        body: walker.frame().index(),
     })?;
     for f in walker.feet() {
         d = d.with_trace(f.point.body, f.point.local)?;

@@ -153,7 +153,7 @@ fn drawing(cart: &Cart, hip: Vec2, ground: bool) -> linkdyn::Result<Drawing> {
         d = Drawing::new(sketch).with_camera(Camera::Follow { body: frame_body })?;
     }
     for leg in &cart.legs {
-        d = d.with_trace(leg.foot.body.0, leg.foot.local)?;
+        d = d.with_trace(leg.foot.body.index(), leg.foot.local)?;
     }
     Ok(d)
 }

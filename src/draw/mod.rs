@@ -330,7 +330,7 @@ impl Drawing {
     /// [`Error::UnknownIndex`] for a body the sketch does not have,
     /// [`Error::InvalidParameter`] for a non-finite point.
     pub fn with_trace(mut self, body: impl Into<crate::BodyId>, local: Vec2) -> Result<Self> {
-        let body = body.into().0;
+        let body = body.into().index();
         if body >= self.sketch.bodies.len() {
             return Err(Error::UnknownIndex {
                 kind: "body",

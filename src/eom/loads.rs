@@ -3,6 +3,7 @@
 use crate::eom::MassProperties;
 use crate::error::{finite, non_negative, positive, Error};
 use crate::kinematics::Configuration;
+use crate::linkage::{Bodies, BodyId};
 use crate::math::Vec2;
 use crate::Result;
 use std::fmt;
@@ -76,7 +77,7 @@ impl<'a> LoadContext<'a> {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Wrench {
-    /// The body it acts on.
+    /// The body it acts on (its index).
     pub body: usize,
     /// Force, N, ground frame.
     pub force: Vec2,
@@ -91,7 +92,7 @@ impl Wrench {
     /// [`BodyId`](crate::BodyId) or a plain index).
     pub fn force(body: impl Into<crate::BodyId>, force: Vec2, point: Vec2) -> Self {
         Self {
-            body: body.into().0,
+            body: body.into().index(),
             force,
             point,
             moment: 0.0,
@@ -102,7 +103,7 @@ impl Wrench {
     /// index).
     pub fn couple(body: impl Into<crate::BodyId>, moment: f64) -> Self {
         Self {
-            body: body.into().0,
+            body: body.into().index(),
             moment,
             ..Self::default()
         }
@@ -182,27 +183,19 @@ pub trait Load: fmt::Debug + Send + Sync {
         None
     }
 
-    /// Checks the body indices against the linkage's `body_count`, and the load's numbers.
+    /// Checks the body ids against the linkage's [`Bodies`], and the load's numbers.
     ///
     /// # Errors
-    /// [`Error::UnknownIndex`] for a body that does not exist, [`Error::InvalidParameter`]
+    /// [`Error::UnknownIndex`] for a body that does not exist, [`Error::ForeignId`] for
+    /// another builder's body, [`Error::InvalidParameter`]
     /// for a number out of its domain (non-finite, a negative stiffness).
-    fn validate(&self, _body_count: usize) -> Result<()> {
+    fn validate(&self, _bodies: &Bodies) -> Result<()> {
         Ok(())
     }
 }
 
-fn check_body(body: usize, count: usize, item: &str) -> Result<()> {
-    if body < count {
-        Ok(())
-    } else {
-        Err(Error::UnknownIndex {
-            kind: "body",
-            index: body,
-            count,
-            item: item.into(),
-        })
-    }
+fn check_body(body: BodyId, bodies: &Bodies, item: &str) -> Result<()> {
+    bodies.check(body, item).map(|_| ())
 }
 
 /// How a load's generalised moment splits for a tabulated equation of motion: the
@@ -260,8 +253,8 @@ impl fmt::Debug for TorqueLaw {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Torque {
-    on: usize,
-    reaction: usize,
+    on: BodyId,
+    reaction: BodyId,
     law: TorqueLaw,
 }
 
@@ -277,7 +270,7 @@ impl Torque {
         reaction: impl Into<crate::BodyId>,
         law: TorqueLaw,
     ) -> Result<Self> {
-        let (on, reaction) = (on.into().0, reaction.into().0);
+        let (on, reaction) = (on.into(), reaction.into());
         match &law {
             TorqueLaw::Constant(t) => {
                 finite(|| "torque: constant value".into(), *t)?;
@@ -294,7 +287,7 @@ impl Torque {
         if on == reaction {
             return Err(Error::InvalidParameter {
                 item: format!("torque on body {on} with reaction on body {reaction}"),
-                value: on as f64,
+                value: on.index() as f64,
                 reason: "the two bodies must differ",
             });
         }
@@ -362,7 +355,7 @@ impl Load for Torque {
         out.push(Wrench::couple(self.reaction, -t));
         true
     }
-    fn validate(&self, n: usize) -> Result<()> {
+    fn validate(&self, n: &Bodies) -> Result<()> {
         check_body(self.on, n, "torque: body")?;
         check_body(self.reaction, n, "torque: reaction body")
     }
@@ -420,7 +413,7 @@ impl Load for Gravity {
     fn name(&self) -> String {
         "gravity".into()
     }
-    fn validate(&self, _n: usize) -> Result<()> {
+    fn validate(&self, _n: &Bodies) -> Result<()> {
         finite(|| "gravity: g.x".into(), self.g.x)?;
         finite(|| "gravity: g.y".into(), self.g.y).map(|_| ())
     }
@@ -443,8 +436,8 @@ impl Load for Gravity {
 /// A force F (N, ground frame, fixed direction) at a point of a body: M = F·h_g.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointForce {
-    /// Body index.
-    pub body: usize,
+    /// The body.
+    pub body: BodyId,
     /// Point in the body frame, m.
     pub point: Vec2,
     /// Force in the ground frame, N.
@@ -474,7 +467,7 @@ impl Load for PointForce {
         out.push(Wrench::force(self.body, self.force, at));
         true
     }
-    fn validate(&self, n: usize) -> Result<()> {
+    fn validate(&self, n: &Bodies) -> Result<()> {
         check_body(self.body, n, "point force: body")?;
         finite(|| "point force: point.x".into(), self.point.x)?;
         finite(|| "point force: point.y".into(), self.point.y)?;
@@ -488,9 +481,9 @@ impl Load for PointForce {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpringDamper {
     /// First end: body index and point (body frame, m).
-    pub a: (usize, Vec2),
+    pub a: (BodyId, Vec2),
     /// Second end.
-    pub b: (usize, Vec2),
+    pub b: (BodyId, Vec2),
     /// Stiffness k, N/m.
     pub stiffness: f64,
     /// Free length L₀, m.
@@ -513,7 +506,7 @@ impl SpringDamper {
         free_length: f64,
         damping: f64,
     ) -> Result<Self> {
-        let (a, b) = ((a.0.into().0, a.1), (b.0.into().0, b.1));
+        let (a, b) = ((a.0.into(), a.1), (b.0.into(), b.1));
         non_negative(|| "spring: stiffness".into(), stiffness)?;
         non_negative(|| "spring: free length".into(), free_length)?;
         non_negative(|| "damper: coefficient".into(), damping)?;
@@ -606,7 +599,7 @@ impl Load for SpringDamper {
     }
     /// The bodies exist, and the numbers pass [`SpringDamper::new`]'s checks (the fields
     /// are public, so a literal may bypass it).
-    fn validate(&self, n: usize) -> Result<()> {
+    fn validate(&self, n: &Bodies) -> Result<()> {
         check_body(self.a.0, n, "spring: body a")?;
         check_body(self.b.0, n, "spring: body b")?;
         Self::new(
@@ -625,9 +618,9 @@ impl Load for SpringDamper {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorsionSpringDamper {
     /// Body a.
-    pub a: usize,
+    pub a: BodyId,
     /// Body b.
-    pub b: usize,
+    pub b: BodyId,
     /// Stiffness k, N·m/rad.
     pub stiffness: f64,
     /// Relative angle at rest φ₀, rad.
@@ -682,7 +675,7 @@ impl Load for TorsionSpringDamper {
     fn name(&self) -> String {
         format!("torsion_{}_{}", self.a, self.b)
     }
-    fn validate(&self, n: usize) -> Result<()> {
+    fn validate(&self, n: &Bodies) -> Result<()> {
         check_body(self.a, n, "torsion spring: body a")?;
         check_body(self.b, n, "torsion spring: body b")?;
         non_negative(|| "torsion spring: stiffness".into(), self.stiffness)?;

@@ -152,7 +152,7 @@ impl<L: Linkage> GeneralisedEom<L> {
     /// # Errors
     /// As [`Self::with_load`].
     pub fn add_load(&mut self, load: Box<dyn Load>) -> Result<()> {
-        load.validate(self.linkage.body_count())?;
+        load.validate(&self.linkage.bodies())?;
         self.loads.push(load);
         Ok(())
     }

@@ -150,22 +150,27 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
     /// output shaft. Its effort is then the torque (force) across that joint.
     ///
     /// # Errors
-    /// [`Error::UnknownIndex`] for a joint that does not exist or a rolling pair.
+    /// [`Error::UnknownIndex`] for a joint that does not exist or a rolling pair,
+    /// [`Error::ForeignId`] for a joint id of another builder's linkage.
     pub fn with_drive(mut self, joint: JointId) -> Result<Self> {
-        match self.joints.get(joint.0).map(|j| j.kind) {
+        let builder = self.eom.linkage().bodies().builder();
+        crate::linkage::check_builder("joint", joint.index(), joint.builder(), builder, || {
+            "ForceAnalysis::with_drive".into()
+        })?;
+        match self.joints.get(joint.index()).map(|j| j.kind) {
             Some(JointKind::Revolute | JointKind::Prismatic { .. }) => {
-                self.drive = joint.0;
+                self.drive = joint.index();
                 Ok(self)
             }
             Some(JointKind::Rolling { .. }) => Err(Error::UnknownIndex {
                 kind: "joint",
-                index: joint.0,
+                index: joint.index(),
                 count: self.joints.len(),
                 item: "ForceAnalysis::with_drive (a rolling pair cannot carry the drive)".into(),
             }),
             None => Err(Error::UnknownIndex {
                 kind: "joint",
-                index: joint.0,
+                index: joint.index(),
                 count: self.joints.len(),
                 item: "ForceAnalysis::with_drive".into(),
             }),
@@ -210,7 +215,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
 
     /// The joint the drive acts across.
     pub fn drive_joint(&self) -> JointId {
-        JointId(self.drive)
+        JointId::new(self.drive)
     }
 
     /// Length scale dividing the moment equations, m (mean distance between the joint

@@ -155,12 +155,12 @@ impl Reactions {
 
     /// The reaction of joint `joint`, `None` if there is no such joint.
     pub fn joint(&self, joint: JointId) -> Option<&JointReaction> {
-        self.joints.get(joint.0)
+        self.joints.get(joint.index())
     }
 
     /// The joint the drive acts across.
     pub fn drive_joint(&self) -> JointId {
-        JointId(self.drive_joint)
+        JointId::new(self.drive_joint)
     }
 
     /// The drive effort that produces the prescribed motion: for a revolute drive joint the
@@ -181,7 +181,7 @@ impl Reactions {
             .map(|(j, r)| {
                 let (body, sign) = if r.a == 0 { (r.b, -1.0) } else { (r.a, 1.0) };
                 GroundReaction {
-                    joint: JointId(j),
+                    joint: JointId::new(j),
                     body,
                     point: r.point,
                     force: r.force * sign,

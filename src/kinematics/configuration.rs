@@ -30,6 +30,8 @@ pub struct Configuration {
     /// Identity of the linkage build it belongs to (0: none yet): stamped by the
     /// linkage's `configuration()` or its first solve, kept by clones.
     owner: u64,
+    /// Identity of the builder whose ids name the owner's bodies (0: none known).
+    builder: u64,
 }
 
 /// Equal when every field but the owner is: the same pose solved by two builds of one
@@ -46,6 +48,7 @@ impl PartialEq for Configuration {
             rotations,
             branch,
             owner: _,
+            builder: _,
         } = self;
         *theta == other.theta
             && *solved == other.solved
@@ -70,6 +73,7 @@ impl Clone for Configuration {
             rotations: self.rotations.clone(),
             branch: self.branch.clone(),
             owner: self.owner,
+            builder: self.builder,
         }
     }
 
@@ -85,6 +89,7 @@ impl Clone for Configuration {
         self.rotations.clone_from(&source.rotations);
         self.branch.clone_from(&source.branch);
         self.owner = source.owner;
+        self.builder = source.builder;
     }
 }
 
@@ -101,6 +106,7 @@ impl Configuration {
             rotations: vec![(0.0, 1.0); bodies],
             branch: Branch::default(),
             owner: 0,
+            builder: 0,
         }
     }
 
@@ -118,25 +124,39 @@ impl Configuration {
     /// builder, or a plain index.
     ///
     /// # Panics
-    /// If `index` is not a body of the linkage (a caller's bug; use [`Self::try_body`] for
-    /// indices that come from user data).
+    /// If `index` is not a body of the linkage, or is the id of another builder's body (a
+    /// caller's bug; use [`Self::try_body`] for ids that come from user data).
     #[inline]
     pub fn body(&self, index: impl Into<crate::BodyId>) -> &BodyKinematics {
-        &self.bodies[index.into().0]
+        &self.bodies[self.index_of(index.into())]
     }
 
     /// Kinematics of body `index` (a [`BodyId`](crate::BodyId) or a plain index), or an
-    /// [`Error::UnknownIndex`](crate::Error::UnknownIndex).
+    /// [`Error::UnknownIndex`](crate::Error::UnknownIndex) for a body the linkage does not
+    /// have, [`Error::ForeignId`](crate::Error::ForeignId) for an id of another builder's.
     pub fn try_body(&self, index: impl Into<crate::BodyId>) -> crate::Result<&BodyKinematics> {
-        let index = index.into().0;
+        let id = index.into();
+        crate::linkage::check_builder("body", id.index(), id.builder(), self.builder, || {
+            "Configuration::try_body".into()
+        })?;
         self.bodies
-            .get(index)
+            .get(id.index())
             .ok_or_else(|| crate::Error::UnknownIndex {
                 kind: "body",
-                index,
+                index: id.index(),
                 count: self.bodies.len(),
                 item: "Configuration::try_body".into(),
             })
+    }
+
+    /// The index of `id`, which must not be another builder's.
+    #[inline]
+    fn index_of(&self, id: crate::BodyId) -> usize {
+        let b = id.builder();
+        if b != 0 && self.builder != 0 && b != self.builder {
+            foreign_body(id.index(), b, self.builder);
+        }
+        id.index()
     }
 
     /// All bodies' kinematics, by body index.
@@ -151,7 +171,7 @@ impl Configuration {
     /// If `index` is out of range (see [`Self::try_body`]).
     #[inline]
     pub fn point(&self, index: impl Into<crate::BodyId>, local: Vec2) -> PointKinematics {
-        let index = index.into().0;
+        let index = self.index_of(index.into());
         self.bodies[index].point_rotated(self.rotation(index), local)
     }
 
@@ -179,6 +199,7 @@ impl Configuration {
     pub fn parts_mut(&mut self) -> ConfigurationParts<'_> {
         self.branch.forget();
         self.owner = 0;
+        self.builder = 0;
         self.solved = false;
         ConfigurationParts {
             bodies: &mut self.bodies,
@@ -259,7 +280,7 @@ impl Configuration {
     /// If `index` is out of range (see [`Self::try_body`]).
     #[inline]
     pub fn rotation(&self, index: impl Into<crate::BodyId>) -> (f64, f64) {
-        let index = index.into().0;
+        let index = self.index_of(index.into());
         if self.solved {
             self.rotations[index]
         } else {
@@ -292,8 +313,10 @@ impl Configuration {
         (self.owner != 0).then_some(self.owner)
     }
 
-    pub(crate) fn set_owner(&mut self, id: u64) {
+    /// Stamps the owner `id` and the identity of the builder whose ids name its bodies.
+    pub(crate) fn set_owner(&mut self, id: u64, builder: u64) {
         self.owner = id;
+        self.builder = builder;
     }
 
     /// The coordinates q alone, for a solver's predictor: the bodies and their rotations
@@ -343,7 +366,7 @@ impl Configuration {
     }
 }
 
-/// The kinematics of a body by its typed id: `cfg[rocker]` is `cfg.body(rocker.0)`.
+/// The kinematics of a body by its typed id: `cfg[rocker]` is `cfg.body(rocker)`.
 ///
 /// # Panics
 /// If the id is not a body of the linkage (a caller's bug, as for [`Configuration::body`]).
@@ -366,8 +389,17 @@ impl std::ops::Index<crate::BodyId> for Configuration {
     type Output = BodyKinematics;
 
     fn index(&self, id: crate::BodyId) -> &BodyKinematics {
-        &self.bodies[id.0]
+        self.body(id)
     }
+}
+
+#[cold]
+#[inline(never)]
+fn foreign_body(index: usize, builder: u64, expected: u64) -> ! {
+    panic!(
+        "body id {index} was made by builder {builder}, not by builder {expected} of this \
+         configuration's linkage"
+    )
 }
 
 /// Mutable views into a [`Configuration`], for implementors of [`Linkage`](crate::Linkage).

@@ -1,15 +1,13 @@
 //! The builder of a [`PlanarLinkage`]: bodies with approximate angles, joints with points
 //! in body coordinates, one input joint, stated assembly modes.
 
-use super::joint::{BodyId, JointId, JointKind};
+use super::joint::{next_id, BodyId, JointId, JointKind};
 use super::mobility::Topology;
 use super::options::SolverOptions;
-use super::planar::PlanarLinkage;
 use crate::kinematics::Orientation;
 use crate::math::Vec2;
 #[cfg(doc)]
-use crate::Error;
-use crate::Result;
+use crate::{Error, PlanarLinkage};
 
 /// Builder of a [`PlanarLinkage`] from parts: bodies with approximate angles, joints with
 /// points in body coordinates, one input joint.
@@ -32,6 +30,12 @@ use crate::Result;
 /// assert!(linkage.residual(&cfg) < 1e-12);
 /// # Ok::<(), linkdyn::Error>(())
 /// ```
+///
+/// # Ids
+/// The ids it returns name the bodies and joints of every linkage it builds, and of no
+/// other builder's ([`Error::ForeignId`]). A clone keeps the identity: a mechanism
+/// rebuilt again and again with the same parts in the same order (a walker standing on
+/// each foot in turn) clones one builder, and the ids of any build name the parts of all.
 #[derive(Debug, Clone, Default)]
 pub struct PlanarBuilder {
     pub(super) names: Vec<String>,
@@ -40,14 +44,24 @@ pub struct PlanarBuilder {
     pub(super) input: Option<(JointId, f64)>,
     pub(super) options: SolverOptions,
     pub(super) modes: Vec<(JointId, Orientation)>,
+    /// Identity of this builder, carried by the ids it returns (0: a builder of
+    /// `Default::default()`, whose ids are plain indices).
+    pub(super) identity: u64,
 }
 
 impl PlanarBuilder {
     /// A builder with only the ground.
     pub fn new() -> Self {
+        Self::with_identity(next_id())
+    }
+
+    /// A builder whose ids carry `identity` (a [`PoseBuilder`](super::PoseBuilder)'s, so
+    /// that its ids name the parts of the linkage it describes).
+    pub(super) fn with_identity(identity: u64) -> Self {
         Self {
             names: vec!["ground".into()],
             guesses: vec![0.0],
+            identity,
             ..Default::default()
         }
     }
@@ -57,7 +71,7 @@ impl PlanarBuilder {
     pub fn body(&mut self, name: &str, approx_angle: f64) -> BodyId {
         self.names.push(name.to_string());
         self.guesses.push(approx_angle);
-        BodyId(self.names.len() - 1)
+        BodyId::of_builder(self.names.len() - 1, self.identity)
     }
 
     /// Joins point `pa` of body `a` and point `pb` of body `b` (body coordinates, m) by a
@@ -131,7 +145,7 @@ impl PlanarBuilder {
 
     fn push(&mut self, k: JointKind, a: BodyId, pa: Vec2, b: BodyId, pb: Vec2, s: f64) -> JointId {
         self.joints.push((k, a, pa, b, pb, s));
-        JointId(self.joints.len() - 1)
+        JointId::of_builder(self.joints.len() - 1, self.identity)
     }
 
     /// Drives the linkage by joint `joint`: θ = φ_b − φ_a for a revolute pair (rad), the
@@ -183,19 +197,5 @@ impl PlanarBuilder {
     /// The topology (links and pairs) built so far, for a mobility count.
     pub fn topology(&self) -> Topology {
         Topology::new(self.names.len(), self.joints.len(), 0)
-    }
-
-    /// Checks the parts, finds the loops and assembles the reference pose.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] (non-finite point, zero direction, non-positive radius,
-    /// a body whose joint points all coincide — the ground too, when all its pivots are
-    /// revolute), [`Error::UnknownIndex`] (a body or the
-    /// input joint that does not exist, an input on a rolling pair),
-    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], invalid
-    /// [`SolverOptions`], and the solver's errors
-    /// when the approximate pose does not assemble.
-    pub fn build(&self) -> Result<PlanarLinkage> {
-        PlanarLinkage::from_builder(self)
     }
 }

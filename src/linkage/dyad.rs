@@ -250,8 +250,12 @@ impl Plan {
     ) -> Result<bool> {
         let mut changed = false;
         for &(joint, orientation) in modes {
-            let Some(k) = self.steps.iter().position(|st| st.joints()[0] == joint.0) else {
-                return Err(Self::not_a_dyad(joint.0, joint_count));
+            let Some(k) = self
+                .steps
+                .iter()
+                .position(|st| st.joints()[0] == joint.index())
+            else {
+                return Err(Self::not_a_dyad(joint.index(), joint_count));
             };
             let sigma = orientation.sign();
             changed |= self.steps[k].sigma() != sigma;
@@ -282,9 +286,9 @@ impl Plan {
                 let [joint, p, q] = st.joints();
                 DyadBranch {
                     kind: st.kind(),
-                    joint: JointId(joint),
-                    pivots: [JointId(p), JointId(q)],
-                    bodies: st.bodies().map(BodyId),
+                    joint: JointId::new(joint),
+                    pivots: [JointId::new(p), JointId::new(q)],
+                    bodies: st.bodies().map(BodyId::new),
                     orientation: Orientation::from_sign(st.sigma())
                         .unwrap_or(Orientation::CounterClockwise),
                     source: if stated {

@@ -2,8 +2,8 @@
 //! joints as the solver sees them, the length scale, a spanning tree of the body–joint
 //! graph rooted at the ground, one loop per cut joint, and the input.
 
+use super::builder::PlanarBuilder;
 use super::joint::{Affine, Joint, JointKind, Side};
-use super::planar::PlanarBuilder;
 use crate::error::{finite, invalid, positive, Error};
 use crate::math::{perp, Vec2};
 use crate::Result;
@@ -96,15 +96,15 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
         let item = |what: &str| {
             format!(
                 "joint {j} ({} – {}): {what}",
-                bld.names.get(a.0).map_or("?", |s| s),
-                bld.names.get(b.0).map_or("?", |s| s)
+                bld.names.get(a.index()).map_or("?", |s| s),
+                bld.names.get(b.index()).map_or("?", |s| s)
             )
         };
         for (body, side) in [(a, "body a"), (b, "body b")] {
-            if body.0 >= n_bodies {
+            if body.index() >= n_bodies {
                 return Err(Error::UnknownIndex {
                     kind: "body",
-                    index: body.0,
+                    index: body.index(),
                     count: n_bodies,
                     item: item(side),
                 });
@@ -113,7 +113,7 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
         if a == b {
             return Err(invalid(
                 item("joins a body to itself"),
-                a.0 as f64,
+                a.index() as f64,
                 "bodies must differ",
             ));
         }
@@ -129,7 +129,7 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
             Ok(d / n)
         };
         let side_b = Side {
-            body: b.0,
+            body: b.index(),
             p0: pb,
             w: Vec2::zeros(),
             lambda: Affine::ZERO,
@@ -138,7 +138,7 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
             JointKind::Revolute => (
                 kind,
                 Side {
-                    body: a.0,
+                    body: a.index(),
                     p0: pa,
                     w: Vec2::zeros(),
                     lambda: Affine::ZERO,
@@ -151,14 +151,14 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
                 let qi = n_angles + n_slides;
                 n_slides += 1;
                 slide_guess.push(s);
-                let delta = bld.guesses[b.0] - bld.guesses[a.0];
+                let delta = bld.guesses[b.index()] - bld.guesses[a.index()];
                 let mut lam = Affine::ZERO;
                 lam.terms[0] = (qi, 1.0);
                 lam.len = 1;
                 (
                     JointKind::Prismatic { direction: d },
                     Side {
-                        body: a.0,
+                        body: a.index(),
                         p0: pa,
                         w: d,
                         lambda: lam,
@@ -178,11 +178,11 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
                     c0: contact_at_zero,
                     ..Affine::ZERO
                 };
-                if let Some(qb) = angle_q(b.0) {
+                if let Some(qb) = angle_q(b.index()) {
                     lam.terms[lam.len] = (qb, -radius);
                     lam.len += 1;
                 }
-                if let Some(qa) = angle_q(a.0) {
+                if let Some(qa) = angle_q(a.index()) {
                     lam.terms[lam.len] = (qa, radius);
                     lam.len += 1;
                 }
@@ -193,7 +193,7 @@ fn joints(bld: &PlanarBuilder) -> Result<(Vec<Joint>, Vec<f64>, usize)> {
                         contact_at_zero,
                     },
                     Side {
-                        body: a.0,
+                        body: a.index(),
                         p0: pa + perp(d) * radius,
                         w: d,
                         lambda: lam,
@@ -416,11 +416,11 @@ pub(super) fn input(bld: &PlanarBuilder, joints: &[Joint]) -> Result<(Input, usi
         item: "PlanarBuilder::input (no input joint given)".into(),
     })?;
     finite(|| "input: reference θ".into(), theta0)?;
-    let input = match joints.get(ij.0) {
+    let input = match joints.get(ij.index()) {
         None => {
             return Err(Error::UnknownIndex {
                 kind: "joint",
-                index: ij.0,
+                index: ij.index(),
                 count: joints.len(),
                 item: "PlanarBuilder::input".into(),
             })
@@ -434,12 +434,12 @@ pub(super) fn input(bld: &PlanarBuilder, joints: &[Joint]) -> Result<(Input, usi
             _ => {
                 return Err(Error::UnknownIndex {
                     kind: "joint",
-                    index: ij.0,
+                    index: ij.index(),
                     count: joints.len(),
                     item: "PlanarBuilder::input (a rolling pair cannot be the input)".into(),
                 })
             }
         },
     };
-    Ok((input, ij.0, theta0))
+    Ok((input, ij.index(), theta0))
 }

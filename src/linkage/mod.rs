@@ -20,7 +20,8 @@ pub use builder::PlanarBuilder;
 pub use closed_form::DyadKind;
 pub use dyad::{BranchSource, DyadBranch};
 pub use four_bar::{Assembly, FourBar, GrashofClass, InputRange};
-pub use joint::{BodyId, JointId, JointKind, JointView};
+pub(crate) use joint::check_builder;
+pub use joint::{Bodies, BodyId, JointId, JointKind, JointView};
 pub use mobility::Topology;
 pub use options::{ChangePoints, SolveMethod, SolverOptions};
 pub use planar::PlanarLinkage;
@@ -57,6 +58,13 @@ pub trait Linkage {
 
     /// Length of the dependent-coordinate vector q kept in a [`Configuration`].
     fn coordinate_count(&self) -> usize;
+
+    /// The bodies, as the ids given to this linkage (by a load, say) are checked against
+    /// them. Default: [`body_count`](Linkage::body_count) bodies of no builder in
+    /// particular; a [`PlanarLinkage`] also refuses the ids of another builder's bodies.
+    fn bodies(&self) -> Bodies {
+        Bodies::new(self.body_count())
+    }
 
     /// Solves the positions at input `theta` (rad for a crank, m for a slider) and the
     /// kinematic coefficients, starting from the solution already in `config` if it holds
@@ -118,6 +126,9 @@ impl<L: Linkage + ?Sized> Linkage for &L {
     }
     fn coordinate_count(&self) -> usize {
         (**self).coordinate_count()
+    }
+    fn bodies(&self) -> Bodies {
+        (**self).bodies()
     }
     fn configuration(&self) -> Configuration {
         (**self).configuration()

@@ -9,12 +9,14 @@
 //! equation φ_b − φ_a − δ = 0 and the input adds φ_b − φ_a − θ = 0 (or s − θ = 0). The
 //! system is square exactly when the Grübler–Kutzbach mobility is 1.
 
-pub(super) use super::builder::PlanarBuilder;
+use super::builder::PlanarBuilder;
 use super::closed_form::Context;
 use super::dyad::DyadBranch;
 use super::dyad::{DyadScratch, Plan};
 use super::graph::{self, Graph, Input, LoopDef, TreeEdge};
-use super::joint::{side_point, Joint, JointId, JointKind, JointView, Side};
+use super::joint::{
+    check_builder, next_id, side_point, Bodies, BodyId, Joint, JointId, JointKind, JointView, Side,
+};
 use super::options::{SolveMethod, SolverOptions};
 use super::workspace;
 use crate::error::{finite, Error, JointLabel};
@@ -28,8 +30,6 @@ use std::f64::consts::PI;
 /// Most continuation steps (of at most `SolverOptions::max_step`) one solve marches: an
 /// input 10⁶ steps from the previous solution is an error, not an endless loop.
 const MAX_CONTINUATION_STEPS: f64 = 1e6;
-/// Source of [`PlanarLinkage`] identities (0 is "none").
-static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 thread_local! {
     /// Each thread's solver scratch by linkage (see [`workspace`](super::workspace)).
@@ -84,10 +84,8 @@ pub struct PlanarLinkage {
     /// Unique per build, shared by clones ([`Self::identity`]): the owner stamped on
     /// the configurations it makes and solves.
     family: u64,
-}
-
-fn next_id() -> u64 {
-    NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+    /// Identity of the builder whose ids name its bodies and joints (0: none).
+    builder: u64,
 }
 
 impl Clone for PlanarLinkage {
@@ -109,6 +107,7 @@ impl Clone for PlanarLinkage {
             plan: self.plan.clone(),
             id: next_id(),
             family: self.family,
+            builder: self.builder,
         }
     }
 }
@@ -116,6 +115,45 @@ impl Clone for PlanarLinkage {
 impl Drop for PlanarLinkage {
     fn drop(&mut self) {
         workspace::forget(&SCRATCH, self.id);
+    }
+}
+
+/// Building is solving the reference pose: it lives with the solver.
+impl PlanarBuilder {
+    /// Checks the parts, finds the loops and assembles the reference pose.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] (non-finite point, zero direction, non-positive radius,
+    /// a body whose joint points all coincide — the ground too, when all its pivots are
+    /// revolute), [`Error::UnknownIndex`] (a body or the
+    /// input joint that does not exist, an input on a rolling pair),
+    /// [`Error::Mobility`] (F ≠ 1), [`Error::Disconnected`], invalid
+    /// [`SolverOptions`], and the solver's errors
+    /// when the approximate pose does not assemble.
+    pub fn build(&self) -> Result<PlanarLinkage> {
+        self.check_ids()?;
+        PlanarLinkage::from_builder(self)
+    }
+
+    /// Every id given to this builder was made by it (or is a plain index).
+    fn check_ids(&self) -> Result<()> {
+        let me = self.identity;
+        for (j, &(_, a, _, b, _, _)) in self.joints.iter().enumerate() {
+            for (id, side) in [(a, "body a"), (b, "body b")] {
+                check_builder("body", id.index(), id.builder(), me, || {
+                    format!("PlanarBuilder joint {j}: {side}")
+                })?;
+            }
+        }
+        let joints = self.input.iter().map(|&(j, _)| (j, "PlanarBuilder::input"));
+        let modes = self
+            .modes
+            .iter()
+            .map(|&(j, _)| (j, "PlanarBuilder::assembly"));
+        for (id, item) in joints.chain(modes) {
+            check_builder("joint", id.index(), id.builder(), me, || item.into())?;
+        }
+        Ok(())
     }
 }
 
@@ -162,6 +200,7 @@ impl PlanarLinkage {
             plan: None,
             id: next_id(),
             family: next_id(),
+            builder: bld.identity,
         };
         debug_assert_eq!(linkage.equation_count(), n_q);
         let mut cfg = linkage.configuration();
@@ -171,7 +210,7 @@ impl PlanarLinkage {
             parts.q[n_angles..].copy_from_slice(&slide_guess);
         }
         // The guessed pose is the builder's, and the reference is this linkage's.
-        cfg.set_owner(linkage.family);
+        cfg.set_owner(linkage.family, linkage.builder);
         linkage
             .newton(theta0, &mut cfg, &mut linkage.new_scratch())
             .map_err(|e| linkage.name_joints(e))?;
@@ -179,7 +218,7 @@ impl PlanarLinkage {
         let restated = match linkage.plan.as_mut() {
             Some(plan) => plan.state_modes(&bld.modes, bld.joints.len())?,
             None => match bld.modes.first() {
-                Some(&(j, _)) => return Err(Plan::not_a_dyad(j.0, joints_len(&linkage))),
+                Some(&(j, _)) => return Err(Plan::not_a_dyad(j.index(), joints_len(&linkage))),
                 None => false,
             },
         };
@@ -248,7 +287,15 @@ impl PlanarLinkage {
     /// nothing decomposes into dyads. [`Configuration::branch`] gives the modes
     /// along a motion (they flip at change points).
     pub fn branches(&self) -> Vec<DyadBranch> {
-        self.plan.as_ref().map_or_else(Vec::new, |p| p.branches())
+        let mut branches = self.plan.as_ref().map_or_else(Vec::new, |p| p.branches());
+        for d in &mut branches {
+            d.joint = self.joint_id(d.joint.index());
+            d.pivots = d.pivots.map(|j| self.joint_id(j.index()));
+            d.bodies = d
+                .bodies
+                .map(|b| BodyId::of_builder(b.index(), self.builder));
+        }
+        branches
     }
 
     /// Whether solves use the structural (dyad) decomposition: some dyad was found and
@@ -259,7 +306,10 @@ impl PlanarLinkage {
 
     /// The loops found from the topology: for each, the index of its cut joint.
     pub fn loop_joints(&self) -> Vec<JointId> {
-        self.loops.iter().map(|l| JointId(l.cut_joint)).collect()
+        self.loops
+            .iter()
+            .map(|l| self.joint_id(l.cut_joint))
+            .collect()
     }
 
     /// The topology: N links and J₁ one-DOF pairs.
@@ -864,6 +914,11 @@ impl PlanarLinkage {
         self.family
     }
 
+    /// The id of joint `index`, as this linkage's builder names it.
+    fn joint_id(&self, index: usize) -> JointId {
+        JointId::of_builder(index, self.builder)
+    }
+
     /// Takes an unowned configuration (one of [`Configuration::new`], or solved by a
     /// linkage that does not stamp its own) as this linkage's; refuses another's.
     fn adopt(&self, config: &mut Configuration) -> Result<()> {
@@ -874,7 +929,7 @@ impl PlanarLinkage {
                 linkage: self.family,
             }),
             None => {
-                config.set_owner(self.family);
+                config.set_owner(self.family, self.builder);
                 Ok(())
             }
         }
@@ -934,10 +989,15 @@ impl Linkage for PlanarLinkage {
         self.n_q
     }
 
+    /// Its bodies, named by the ids of the builder that built it.
+    fn bodies(&self) -> Bodies {
+        Bodies::of_builder(self.names.len(), self.builder)
+    }
+
     /// An unsolved configuration stamped with this linkage's [`identity`](Self::identity).
     fn configuration(&self) -> Configuration {
         let mut c = Configuration::new(self.names.len(), self.n_q);
-        c.set_owner(self.family);
+        c.set_owner(self.family, self.builder);
         c
     }
 
@@ -986,6 +1046,6 @@ impl Linkage for PlanarLinkage {
                 (Input::Slide { q }, Some((_, qi))) => qi == q,
                 (Input::Slide { .. }, None) => false,
             })
-            .map(JointId)
+            .map(|j| self.joint_id(j))
     }
 }

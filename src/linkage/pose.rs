@@ -4,7 +4,7 @@
 //! derived from the pose, so the assembly the user drew is the one solved.
 
 use super::builder::PlanarBuilder;
-use super::joint::{BodyId, JointId, JointKind};
+use super::joint::{check_builder, BodyId, JointId, JointKind};
 use super::options::SolverOptions;
 use super::planar::PlanarLinkage;
 use crate::error::{finite, Error};
@@ -88,6 +88,8 @@ pub struct PoseBuilder {
     input: Option<(JointId, f64)>,
     options: SolverOptions,
     modes: Vec<(JointId, Orientation)>,
+    /// Identity carried by its ids and by the [`PlanarBuilder`] it makes.
+    identity: u64,
 }
 
 impl PoseBuilder {
@@ -95,6 +97,7 @@ impl PoseBuilder {
     pub fn new() -> Self {
         Self {
             names: vec!["ground".into()],
+            identity: super::joint::next_id(),
             ..Default::default()
         }
     }
@@ -102,7 +105,7 @@ impl PoseBuilder {
     /// Adds a body named `name`; returns its id.
     pub fn body(&mut self, name: &str) -> BodyId {
         self.names.push(name.to_string());
-        BodyId(self.names.len() - 1)
+        BodyId::of_builder(self.names.len() - 1, self.identity)
     }
 
     /// A revolute pair between `a` and `b` at `at` (ground frame, m).
@@ -143,7 +146,7 @@ impl PoseBuilder {
     /// Any joint.
     pub fn push(&mut self, joint: PoseJoint) -> JointId {
         self.joints.push(joint);
-        JointId(self.joints.len() - 1)
+        JointId::of_builder(self.joints.len() - 1, self.identity)
     }
 
     /// Drives the linkage by `joint`; `theta` is the input in the pose given (rad, or m
@@ -180,12 +183,12 @@ impl PoseBuilder {
     /// [`Error::UnknownIndex`] for a body that does not exist.
     pub fn to_builder(&self) -> Result<PlanarBuilder> {
         let frames = self.frames()?;
-        let mut b = PlanarBuilder::new();
+        let mut b = PlanarBuilder::with_identity(self.identity);
         for (name, &(_, angle)) in self.names.iter().zip(&frames).skip(1) {
             b.body(name, angle);
         }
         let local = |body: BodyId, p: Vec2| {
-            let (o, angle) = frames[body.0];
+            let (o, angle) = frames[body.index()];
             rotate(-angle, p - o)
         };
         for (j, jt) in self.joints.iter().enumerate() {
@@ -202,10 +205,10 @@ impl PoseBuilder {
                     let u = unit(j, direction)?;
                     // A slide input is at θ in this pose: the line's point sits θ behind.
                     let slide = match self.input {
-                        Some((JointId(i), theta)) if i == j => theta,
+                        Some((input, theta)) if input.index() == j => theta,
                         _ => 0.0,
                     };
-                    let d = rotate(-frames[a.0].1, u);
+                    let d = rotate(-frames[a.index()].1, u);
                     let on_line = local(a, at - u * slide);
                     b.prismatic(a, on_line, d, bb, local(bb, at), slide);
                 }
@@ -222,8 +225,8 @@ impl PoseBuilder {
                     }
                     // The line passes through the contact, radius to the right of the centre.
                     let contact = centre - crate::math::perp(u) * radius;
-                    let d = rotate(-frames[line.0].1, u);
-                    let relative = frames[disc.0].1 - frames[line.0].1;
+                    let d = rotate(-frames[line.index()].1, u);
+                    let relative = frames[disc.index()].1 - frames[line.index()].1;
                     b.rolling(
                         line,
                         local(line, contact),
@@ -265,7 +268,7 @@ impl PoseBuilder {
             pb.body(linkage.body_name(i));
         }
         for jv in linkage.joints() {
-            let (a, b) = (BodyId(jv.a), BodyId(jv.b));
+            let (a, b) = (BodyId::new(jv.a), BodyId::new(jv.b));
             let at = cfg.point(jv.b, jv.point_b).position;
             let world_dir = |d: Vec2| rotate(cfg.body(jv.a).angle, d);
             pb.push(match jv.kind {
@@ -288,7 +291,7 @@ impl PoseBuilder {
             });
         }
         if let Some(j) = linkage.input_joint() {
-            pb.input(j, linkage.reference_theta());
+            pb.input(JointId::new(j.index()), linkage.reference_theta());
         }
         pb.options(*linkage.options());
         pb
@@ -308,10 +311,13 @@ impl PoseBuilder {
                 } => (line, disc, centre),
             };
             for (body, side) in [(a, "a"), (b, "b")] {
-                if body.0 >= n {
+                check_builder("body", body.index(), body.builder(), self.identity, || {
+                    format!("PoseBuilder joint {j}: body {side}")
+                })?;
+                if body.index() >= n {
                     return Err(Error::UnknownIndex {
                         kind: "body",
-                        index: body.0,
+                        index: body.index(),
                         count: n,
                         item: format!("PoseBuilder joint {j}: body {side}"),
                     });
@@ -319,8 +325,8 @@ impl PoseBuilder {
             }
             finite(|| format!("PoseBuilder joint {j}: position x"), at.x)?;
             finite(|| format!("PoseBuilder joint {j}: position y"), at.y)?;
-            points[a.0].push(at);
-            points[b.0].push(at);
+            points[a.index()].push(at);
+            points[b.index()].push(at);
         }
         Ok(points
             .iter()

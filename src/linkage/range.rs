@@ -384,7 +384,7 @@ impl PlanarLinkage {
     fn slider_input(&self) -> bool {
         let joints = self.joints();
         self.input_joint()
-            .and_then(|j| joints.get(j.0))
+            .and_then(|j| joints.get(j.index()))
             .is_some_and(|j| matches!(j.kind, JointKind::Prismatic { .. }))
     }
 

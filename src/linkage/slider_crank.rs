@@ -89,7 +89,7 @@ impl Linkage for SliderCrank {
     }
 
     fn input_joint(&self) -> Option<JointId> {
-        Some(JointId(0))
+        Some(JointId::new(0))
     }
 
     fn body_name(&self, index: usize) -> &str {

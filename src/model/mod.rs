@@ -581,7 +581,12 @@ impl ModelFile {
                     check_body(|| f("b"), jb, n)?;
                     check_point(&f("point_a"), point_a)?;
                     check_point(&f("point_b"), point_b)?;
-                    let j = b.revolute(BodyId(a), vec2(point_a), BodyId(jb), vec2(point_b));
+                    let j = b.revolute(
+                        BodyId::new(a),
+                        vec2(point_a),
+                        BodyId::new(jb),
+                        vec2(point_b),
+                    );
                     if let Some(mode) = assembly {
                         b.assembly(j, mode);
                     }
@@ -602,10 +607,10 @@ impl ModelFile {
                     check_direction(&f("direction"), direction)?;
                     check(|| f("slide"), slide, Rule::Finite)?;
                     b.prismatic(
-                        BodyId(a),
+                        BodyId::new(a),
                         vec2(point_a),
                         vec2(direction),
-                        BodyId(jb),
+                        BodyId::new(jb),
                         vec2(point_b),
                         slide,
                     );
@@ -628,10 +633,10 @@ impl ModelFile {
                     check(|| f("radius"), radius, Rule::Positive)?;
                     check(|| f("contact_at_zero"), contact_at_zero, Rule::Finite)?;
                     b.rolling(
-                        BodyId(line),
+                        BodyId::new(line),
                         vec2(point),
                         vec2(direction),
-                        BodyId(disc),
+                        BodyId::new(disc),
                         vec2(centre),
                         radius,
                         contact_at_zero,
@@ -661,7 +666,7 @@ impl ModelFile {
             ));
         }
         check(|| "input.theta".into(), input.theta, Rule::Finite)?;
-        b.input(crate::linkage::JointId(input.joint), input.theta);
+        b.input(crate::linkage::JointId::new(input.joint), input.theta);
         b.options(self.solver_options()?);
         let topology = b.topology();
         if topology.mobility() != 1 {
@@ -747,7 +752,7 @@ impl ModelFile {
                 check_point(&f("point"), point)?;
                 check_point(&f("force"), force)?;
                 Box::new(PointForce {
-                    body,
+                    body: body.into(),
                     point: vec2(point),
                     force: vec2(force),
                 })
@@ -793,8 +798,8 @@ impl ModelFile {
                 check(|| f("rest_angle"), rest_angle, Rule::Finite)?;
                 check(|| f("damping"), damping, Rule::NonNegative)?;
                 Box::new(TorsionSpringDamper {
-                    a,
-                    b,
+                    a: a.into(),
+                    b: b.into(),
                     stiffness,
                     rest_angle,
                     damping,

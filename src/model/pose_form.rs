@@ -255,9 +255,9 @@ impl PoseModelFile {
                 PoseJointSpec::Revolute { a, b, at, assembly } => {
                     check_point(&f("at"), at)?;
                     if let Some(mode) = assembly {
-                        pb.assembly(JointId(j), mode);
+                        pb.assembly(JointId::new(j), mode);
                     }
-                    let (a, b) = (BodyId(a), BodyId(b));
+                    let (a, b) = (BodyId::new(a), BodyId::new(b));
                     (a, b, PoseJoint::Revolute { a, b, at: vec2(at) })
                 }
                 PoseJointSpec::Prismatic {
@@ -268,7 +268,7 @@ impl PoseModelFile {
                 } => {
                     check_point(&f("at"), at)?;
                     check_direction(&f("direction"), direction)?;
-                    let (a, b) = (BodyId(a), BodyId(b));
+                    let (a, b) = (BodyId::new(a), BodyId::new(b));
                     let (at, direction) = (vec2(at), vec2(direction));
                     (
                         a,
@@ -291,7 +291,7 @@ impl PoseModelFile {
                     check_point(&f("centre"), centre)?;
                     check_direction(&f("direction"), direction)?;
                     check(|| f("radius"), radius, Rule::Positive)?;
-                    let (line, disc) = (BodyId(line), BodyId(disc));
+                    let (line, disc) = (BodyId::new(line), BodyId::new(disc));
                     let (centre, direction) = (vec2(centre), vec2(direction));
                     let pose = PoseJoint::Rolling {
                         line,
@@ -307,15 +307,15 @@ impl PoseModelFile {
                 PoseJointSpec::Rolling { .. } => ("line", "disc"),
                 _ => ("a", "b"),
             };
-            check_body(|| f(na), a.0, n)?;
-            check_body(|| f(nb), b.0, n)?;
+            check_body(|| f(na), a.index(), n)?;
+            check_body(|| f(nb), b.index(), n)?;
             if a == b {
-                return Err(fault(f(nb), format!("joins body {} to itself", a.0)));
+                return Err(fault(f(nb), format!("joins body {} to itself", a.index())));
             }
             pb.push(pose);
         }
         let theta = self.input_theta(&pb)?;
-        pb.input(JointId(self.input.joint), theta);
+        pb.input(JointId::new(self.input.joint), theta);
         Ok(pb)
     }
 
@@ -635,8 +635,8 @@ fn pose_joint(pj: &PoseJoint, spec: &JointSpec) -> PoseJointSpec {
     let p = |v: Vec2| [v.x, v.y];
     match *pj {
         PoseJoint::Revolute { a, b, at } => PoseJointSpec::Revolute {
-            a: a.0,
-            b: b.0,
+            a: a.index(),
+            b: b.index(),
             at: p(at),
             assembly: match spec {
                 JointSpec::Revolute(r) => r.assembly,
@@ -649,8 +649,8 @@ fn pose_joint(pj: &PoseJoint, spec: &JointSpec) -> PoseJointSpec {
             at,
             direction,
         } => PoseJointSpec::Prismatic {
-            a: a.0,
-            b: b.0,
+            a: a.index(),
+            b: b.index(),
             at: p(at),
             direction: p(direction),
         },
@@ -661,8 +661,8 @@ fn pose_joint(pj: &PoseJoint, spec: &JointSpec) -> PoseJointSpec {
             direction,
             radius,
         } => PoseJointSpec::Rolling {
-            line: line.0,
-            disc: disc.0,
+            line: line.index(),
+            disc: disc.index(),
             centre: p(centre),
             direction: p(direction),
             radius,

@@ -487,7 +487,7 @@ impl Machine {
             linkage,
             support,
             foot_x,
-            foot_joint: foot_joint.unwrap_or(JointId(usize::MAX)),
+            foot_joint: foot_joint.unwrap_or(JointId::new(usize::MAX)),
         })
     }
 }

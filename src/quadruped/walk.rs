@@ -215,7 +215,7 @@ impl Walker for HorseWalker<'_> {
         &self.feet
     }
     fn frame(&self) -> BodyId {
-        BodyId(bodies::FRAME)
+        BodyId::new(bodies::FRAME)
     }
     fn wheel(&self) -> Option<Wheel> {
         Some(Wheel {
@@ -287,7 +287,7 @@ impl Machine {
             .map(|leg| Foot {
                 name: leg.abbreviation().into(),
                 point: BodyPoint {
-                    body: BodyId(bodies::leg_link(leg.index(), 8)),
+                    body: BodyId::new(bodies::leg_link(leg.index(), 8)),
                     local: self.foot_local(leg),
                 },
             })
@@ -356,8 +356,8 @@ impl Machine {
             return Ok(eom);
         }
         eom.with_load(TorsionSpringDamper {
-            a: bodies::FRAME,
-            b: bodies::CRANK,
+            a: bodies::FRAME.into(),
+            b: bodies::CRANK.into(),
             stiffness: 0.0,
             rest_angle: 0.0,
             damping: options.bearing_friction,

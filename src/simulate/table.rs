@@ -271,7 +271,7 @@ impl<'a, L: Linkage> Table<'a, L> {
             j.and_then(|j| joints.get(j).map(|v| v.kind))
                 .is_some_and(|k| matches!(k, JointKind::Prismatic { .. }))
         };
-        let u = if prismatic(linkage.input_joint().map(|j| j.0)) {
+        let u = if prismatic(linkage.input_joint().map(|j| j.index())) {
             "m"
         } else {
             "rad"
@@ -313,7 +313,7 @@ impl<'a, L: Linkage> Table<'a, L> {
                     names.push(format!("joint{j}_moment_Nm"));
                 }
             }
-            let drive = if prismatic(Some(fa.drive_joint().0)) {
+            let drive = if prismatic(Some(fa.drive_joint().index())) {
                 "drive_N"
             } else {
                 "drive_Nm"

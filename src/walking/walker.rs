@@ -73,7 +73,11 @@ pub trait Walker {
     /// The linkage with foot `support` pinned to the ground at x = `foot_x` (m), assembled
     /// at input θ (rad). `from` is the pose of the linkage it replaces at a touch-down (the
     /// same θ; the new foot stands where that pose puts it), `None` at the start; a walker
-    /// takes from it what the input does not fix (a wheel's angle).
+    /// takes from it what the input does not fix (a wheel's angle). Every linkage it
+    /// returns has the same bodies in the same order, so that the feet, the frame and the
+    /// loads name them all: build each from a clone of one
+    /// [`PlanarBuilder`](crate::PlanarBuilder) (whose ids then name the bodies of every
+    /// build), or name the bodies by plain index ([`BodyId::new`]).
     ///
     /// # Errors
     /// [`Error::ClosureFailed`] when the machine cannot stand on that foot at θ; the

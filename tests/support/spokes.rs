@@ -21,9 +21,9 @@ pub const AXLE: Vec2 = Vec2::new(-0.3, -0.05);
 pub const RADIUS: f64 = 0.05;
 /// Drive torque, N·m, forward (clockwise crank).
 pub const TORQUE: f64 = 1.0;
-pub const FRAME: BodyId = BodyId(1);
-pub const CRANK: BodyId = BodyId(2);
-pub const WHEEL: BodyId = BodyId(3);
+pub const FRAME: BodyId = BodyId::new(1);
+pub const CRANK: BodyId = BodyId::new(2);
+pub const WHEEL: BodyId = BodyId::new(3);
 
 /// A rimless wheel of `n` spokes on a frame with a trailing wheel; `refuse` lists feet it
 /// cannot stand on (ClosureFailed), `broken` one whose stand fails otherwise.
@@ -85,7 +85,7 @@ impl Walker for Spokes {
     }
     fn wheel(&self) -> Option<Wheel> {
         Some(Wheel {
-            body: WHEEL.0,
+            body: WHEEL.index(),
             radius: RADIUS,
             shaft_torque: 0.0,
         })

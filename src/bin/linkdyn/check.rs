@@ -27,7 +27,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .map_err(|e| Failure::run(format!("{}: {e}", path.display())))?;
     let unit = if linkage.input_joint().is_some_and(|j| {
         matches!(
-            linkage.joints()[j.0].kind,
+            linkage.joints()[j.index()].kind,
             linkdyn::JointKind::Prismatic { .. }
         )
     }) {
@@ -77,20 +77,20 @@ pub fn run(args: Args) -> Result<(), Failure> {
         );
     }
     for d in &survey.branches {
-        let name = |b: linkdyn::BodyId| linkage.body_name(b.0).to_string();
+        let name = |b: linkdyn::BodyId| linkage.body_name(b.index()).to_string();
         let _ = writeln!(
             r,
             "branch: joint {}, {} dyad (pivots at joints {} and {}; bodies {} {:?} and {} {:?}): {}, {}",
-            d.joint.0,
+            d.joint.index(),
             match d.kind {
                 DyadKind::Rrr => "RRR",
                 DyadKind::Rrp => "RRP",
             },
-            d.pivots[0].0,
-            d.pivots[1].0,
-            d.bodies[0].0,
+            d.pivots[0].index(),
+            d.pivots[1].index(),
+            d.bodies[0].index(),
             name(d.bodies[0]),
-            d.bodies[1].0,
+            d.bodies[1].index(),
             name(d.bodies[1]),
             match d.orientation {
                 Orientation::CounterClockwise => "counter_clockwise",

@@ -55,7 +55,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             .collect(),
     };
     let slider = |j: usize| matches!(joints[j].kind, JointKind::Prismatic { .. });
-    let unit = if slider(fa.drive_joint().0) {
+    let unit = if slider(fa.drive_joint().index()) {
         "m"
     } else {
         "rad"
