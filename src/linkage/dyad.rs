@@ -178,6 +178,47 @@ pub(super) fn small_atan2(y: f64, x: f64) -> f64 {
     }
 }
 
+/// A body's angle not needed on the way (NaN in `m`): from its rotation, as an increment
+/// on the previous solution's `prev` angle and rotation when there is one (no atan2 of a
+/// full angle); then, whichever way it came, onto the branch of its Taylor prediction from
+/// the previous q, q′, q″ `rates` over `dt`.
+#[inline(always)]
+fn settle_angle(
+    m: &mut Motion,
+    dt: f64,
+    incremental: bool,
+    prev: f64,
+    (s0, c0): (f64, f64),
+    (q0, d1, d2): (f64, f64, f64),
+) {
+    let pred = q0 + (d1 * dt + 0.5 * d2 * dt * dt);
+    if m.angle.is_nan() {
+        m.angle = if incremental {
+            prev + small_atan2(m.s * c0 - m.c * s0, m.c * c0 + m.s * s0)
+        } else {
+            m.s.atan2(m.c)
+        };
+    }
+    m.angle = pred + wrap(m.angle - pred);
+}
+
+/// 0 when the angle, its coefficients and the origin's are finite, else NaN: x·0 is 0 for
+/// a finite x (a sum of the values themselves could overflow).
+#[inline(always)]
+fn non_finite(m: &Motion) -> f64 {
+    let v = m.o * 0.0 + m.oh * 0.0 + m.ohp * 0.0;
+    (m.angle * 0.0 + m.h * 0.0) + (m.hp * 0.0 + v.x) + v.y
+}
+
+fn non_finite_error(theta: f64) -> Error {
+    Error::NonFinite {
+        what: "kinematic coefficients",
+        t: f64::NAN,
+        theta,
+        omega: f64::NAN,
+    }
+}
+
 impl Context<'_> {
     fn loop_of(&self, joints: &[usize]) -> usize {
         self.loop_cut_joints
@@ -334,8 +375,8 @@ impl Plan {
     }
 
     /// Solves at `theta` into `cfg`, which holds the previous solution at `cfg.theta()`
-    /// (the Taylor prediction from it is made here). `cfg` is written only on success (and
-    /// invalidated on a non-finite result).
+    /// (the Taylor prediction from it is made here). `cfg` is written only on success,
+    /// but for a non-finite result, which invalidates it.
     pub(super) fn solve(
         &self,
         cx: &Context<'_>,
@@ -343,8 +384,78 @@ impl Plan {
         cfg: &mut Configuration,
         s: &mut DyadScratch,
     ) -> Result<()> {
+        if self.reduced.is_none() {
+            return self.solve_closed_form(cx, theta, cfg, s);
+        }
         self.solve_scratch(cx, theta, cfg, s)?;
         self.commit(theta, cfg, s);
+        Ok(())
+    }
+
+    /// [`Self::solve`] without a reduced Newton: the bodies go from the closed form
+    /// straight into `cfg` (each body's previous angle and rates, which its prediction
+    /// needs, are read just before they are overwritten), in one pass that also tests them
+    /// for finiteness, with no copy of the solution through the scratch.
+    fn solve_closed_form(
+        &self,
+        cx: &Context<'_>,
+        theta: f64,
+        cfg: &mut Configuration,
+        s: &mut DyadScratch,
+    ) -> Result<()> {
+        let dt = theta - cfg.theta();
+        let incremental = cfg.is_solved();
+        let dyads = &cfg.branch().dyads;
+        let prev =
+            (incremental && dyads.len() == self.steps.len()).then(|| (cfg.theta(), &dyads[..]));
+        self.cluster_motion(cx, theta, prev, s)?;
+        let n = self.n_angles;
+        let parts = cfg.solver_parts();
+        // Without a reduced Newton the base is the ground: relative is absolute, and
+        // entry 0 is the ground's identity.
+        let (rel, bodies, rotations) = (
+            &mut s.rel[..=n],
+            &mut parts.bodies[..=n],
+            &mut parts.rotations[..=n],
+        );
+        let (q, qh, qhh) = (
+            &mut parts.q[..n],
+            &mut parts.q_h[..n],
+            &mut parts.q_h_prime[..n],
+        );
+        bodies[0] = rel[0].kinematics();
+        rotations[0] = (rel[0].s, rel[0].c);
+        let mut zero = 0.0;
+        for k in 0..n {
+            let m = &mut rel[k + 1];
+            let rates = (q[k], qh[k], qhh[k]);
+            settle_angle(
+                m,
+                dt,
+                incremental,
+                bodies[k + 1].angle,
+                rotations[k + 1],
+                rates,
+            );
+            zero += non_finite(m);
+            bodies[k + 1] = m.kinematics();
+            rotations[k + 1] = (m.s, m.c);
+            (q[k], qh[k], qhh[k]) = (m.angle, m.h, m.hp);
+        }
+        if parts.q.len() > n {
+            // The slides, which the closed form wrote to the scratch.
+            parts.q[n..].copy_from_slice(&s.q[n..]);
+            parts.q_h[n..].copy_from_slice(&s.qh[n..]);
+            parts.q_h_prime[n..].copy_from_slice(&s.qhh[n..]);
+        }
+        if zero != 0.0 {
+            cfg.invalidate();
+            return Err(non_finite_error(theta));
+        }
+        let branch = cfg.branch_mut();
+        branch.dyads.clone_from(&s.state);
+        branch.jacobian_sign = 0.0;
+        cfg.mark_solved_as_written(theta);
         Ok(())
     }
 
@@ -366,9 +477,7 @@ impl Plan {
         if let Some(r) = &self.reduced {
             self.reduced_newton(cx, r, theta, cfg, s)?;
         }
-        // Angles not needed on the way: from the rotation, as an increment on the previous
-        // solution when there is one (no atan2 of a full angle), then onto the branch of
-        // the predicted q. One pass over the bodies, which also tests them for finiteness.
+        // One pass over the bodies, which also tests them for finiteness.
         let DyadScratch {
             rel,
             abs,
@@ -388,31 +497,16 @@ impl Plan {
             .zip(cfg.coordinates_h_prime());
         let out = q.iter_mut().zip(qh.iter_mut()).zip(qhh.iter_mut());
         let mut zero = 0.0;
-        for (((m, (prev, &(s0, c0))), ((&q0, &d1), &d2)), ((q, qh), qhh)) in
+        for (((m, (prev, &rotation)), ((&q0, &d1), &d2)), ((q, qh), qhh)) in
             src.iter_mut().skip(1).zip(previous).zip(rates).zip(out)
         {
-            let pred = q0 + (d1 * dt + 0.5 * d2 * dt * dt);
-            if m.angle.is_nan() {
-                m.angle = if incremental {
-                    prev.angle + small_atan2(m.s * c0 - m.c * s0, m.c * c0 + m.s * s0)
-                } else {
-                    m.s.atan2(m.c)
-                };
-            }
-            m.angle = pred + wrap(m.angle - pred);
+            settle_angle(m, dt, incremental, prev.angle, rotation, (q0, d1, d2));
             (*q, *qh, *qhh) = (m.angle, m.h, m.hp);
-            // x·0 is 0 for a finite x, NaN otherwise (a sum of the values could overflow).
-            let v = m.o * 0.0 + m.oh * 0.0 + m.ohp * 0.0;
-            zero += (m.angle * 0.0 + m.h * 0.0) + (m.hp * 0.0 + v.x) + v.y;
+            zero += non_finite(m);
         }
         if zero != 0.0 {
             cfg.invalidate();
-            return Err(Error::NonFinite {
-                what: "kinematic coefficients",
-                t: f64::NAN,
-                theta,
-                omega: f64::NAN,
-            });
+            return Err(non_finite_error(theta));
         }
         Ok(())
     }
@@ -524,11 +618,11 @@ impl Plan {
         Ok(())
     }
 
-    /// The base (identity) and the input body's pose relative to it at `theta`, into
-    /// `rel`; the input slide for a prismatic input.
+    /// The input body's pose relative to the base at `theta`, into `rel` (whose entry of
+    /// the base is the identity: nothing writes it after [`Self::scratch`]); the input
+    /// slide for a prismatic input.
     #[inline(always)]
     fn place_input(&self, theta: f64, rel: &mut [Motion]) -> Slide {
-        rel[self.base] = Motion::default();
         match self.input {
             InputStep::Revolute {
                 body,

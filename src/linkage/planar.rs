@@ -608,15 +608,18 @@ impl PlanarLinkage {
         }
         let start = cfg.theta();
         let span = theta - start;
+        let closed_form = match (self.structural(), s.dyad.as_mut()) {
+            (Some(plan), Some(ds)) if plan.is_closed_form() => Some((plan, ds)),
+            _ => None,
+        };
         if span.abs() <= self.options.max_step {
             // One continuation step, the common case (an integrator's stage).
-            return self.step_to(theta, cfg, s, 0);
+            return match closed_form {
+                Some((plan, ds)) => plan.solve(&self.context(), theta, cfg, ds),
+                None => self.step_to(theta, cfg, s, 0),
+            };
         }
-        let steps = if span.abs() <= self.options.max_step {
-            1.0
-        } else {
-            (span.abs() / self.options.max_step).ceil().max(1.0)
-        };
+        let steps = (span.abs() / self.options.max_step).ceil().max(1.0);
         if !(steps <= MAX_CONTINUATION_STEPS) {
             return Err(Error::InvalidParameter {
                 item: format!("input θ (continuing from θ = {start})"),
@@ -625,13 +628,25 @@ impl PlanarLinkage {
             });
         }
         let steps = steps as usize;
-        for k in 1..=steps {
-            let target = if k == steps {
+        let target = |k: usize| {
+            if k == steps {
                 theta
             } else {
                 start + span * (k as f64 / steps as f64)
-            };
-            self.step_to(target, cfg, s, 0)?;
+            }
+        };
+        match closed_form {
+            Some((plan, ds)) => {
+                let cx = self.context();
+                for k in 1..=steps {
+                    plan.solve(&cx, target(k), cfg, ds)?;
+                }
+            }
+            None => {
+                for k in 1..=steps {
+                    self.step_to(target(k), cfg, s, 0)?;
+                }
+            }
         }
         Ok(())
     }
@@ -652,8 +667,9 @@ impl PlanarLinkage {
         if let (Some(plan), Some(ds)) = (self.structural(), s.dyad.as_mut()) {
             let cx = self.context();
             if plan.is_closed_form() {
-                // Exact at any θ, branch explicit, and `cfg` untouched on failure: no
-                // copy of the previous solution, no prediction written, no halving.
+                // Exact at any θ, branch explicit, and `cfg` untouched on failure (but
+                // for a non-finite result): no copy of the previous solution, no
+                // prediction written, no halving. `solve_inner` calls it directly.
                 return plan.solve(&cx, theta, cfg, ds);
             }
             // The solution waits in the scratch until the branch check has passed: `cfg`
@@ -893,31 +909,42 @@ impl PlanarLinkage {
         if config.owner() != Some(self.family) {
             self.adopt(config)?;
         }
-        workspace::with(
+        let solved = workspace::with(
             &SCRATCH,
             self.id,
             || self.new_scratch(),
-            |s| {
-                if config.is_solved()
-                    && config.theta() == theta
-                    && s.last.0 == theta
-                    && config.coordinates() == &s.last.1[..]
-                {
-                    // The solution this linkage last found, at exactly this input (an
-                    // integrator's event check after its last stage): solving again
-                    // would reproduce it.
-                    return Ok(());
-                }
-                let r = self.solve_inner(theta, config, s);
-                s.last.0 = f64::NAN;
-                if r.is_ok() {
-                    s.last.0 = theta;
-                    s.last.1.copy_from_slice(config.coordinates());
-                }
-                r
-            },
-        )
-        .map_err(|e| self.name_joints(e))
+            |s| self.solve_remembered(theta, config, s),
+        );
+        match solved {
+            Ok(()) => Ok(()),
+            Err(e) => Err(self.name_joints(e)),
+        }
+    }
+
+    /// Solves with this thread's scratch `s`, which remembers the last solution it
+    /// found.
+    #[inline(always)]
+    fn solve_remembered(
+        &self,
+        theta: f64,
+        config: &mut Configuration,
+        s: &mut Scratch,
+    ) -> Result<()> {
+        if config.is_solved()
+            && config.theta() == theta
+            && s.last.0 == theta
+            && config.coordinates() == &s.last.1[..]
+        {
+            // The solution this linkage last found, at exactly this input (an
+            // integrator's event check after its last stage): solving again would
+            // reproduce it.
+            return Ok(());
+        }
+        s.last.0 = f64::NAN;
+        self.solve_inner(theta, config, s)?;
+        s.last.0 = theta;
+        s.last.1.copy_from_slice(config.coordinates());
+        Ok(())
     }
 }
 
@@ -948,10 +975,11 @@ impl Linkage for PlanarLinkage {
     /// is searched for only when a solve has failed. On any failure `config` keeps the
     /// last pose solved on the way (the one it held, or a continuation step towards θ).
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
-        self.solve_unnamed(theta, config).map_err(|e| match e {
-            Error::ClosureFailed { .. } => self.name_limit(theta, config, e),
-            e => e,
-        })
+        match self.solve_unnamed(theta, config) {
+            Ok(()) => Ok(()),
+            Err(e @ Error::ClosureFailed { .. }) => Err(self.name_limit(theta, config, e)),
+            Err(e) => Err(e),
+        }
     }
 
     fn joints(&self) -> Vec<JointView> {
