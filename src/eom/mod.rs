@@ -317,6 +317,7 @@ struct InertiaSums {
 /// I = Σ mᵢ|h_gᵢ|² + Jᵢhᵢ², C = Σ mᵢ h_gᵢ·h_gᵢ′ + Jᵢhᵢhᵢ′, Σ mᵢh_gᵢ and the inertia
 /// scale's maxima in one pass over the bodies (the ground, entry 0, skipped), with the
 /// solver's rotations when it kept them.
+#[inline(always)]
 fn inertia_sums(config: &Configuration, masses: &[MassProperties]) -> InertiaSums {
     let mut sums = InertiaSums {
         inertia: 0.0,
