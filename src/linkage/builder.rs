@@ -1,7 +1,8 @@
 //! The builder of a [`PlanarLinkage`]: bodies with approximate angles, joints with points
 //! in body coordinates, one input joint, stated assembly modes.
 
-use super::joint::{next_id, BodyId, JointId, JointKind};
+use super::ids::{next_id, BodyId, JointId};
+use super::joint::JointKind;
 use super::mobility::Topology;
 use super::options::SolverOptions;
 use crate::kinematics::Orientation;

@@ -14,9 +14,8 @@ use super::closed_form::Context;
 use super::dyad::DyadBranch;
 use super::dyad::{DyadScratch, Plan};
 use super::graph::{self, Graph, Input, LoopDef, TreeEdge};
-use super::joint::{
-    check_builder, next_id, side_point, Bodies, BodyId, Joint, JointId, JointKind, JointView, Side,
-};
+use super::ids::{check_builder, next_id, Bodies, BodyId, JointId};
+use super::joint::{side_point, Joint, JointKind, JointView, Side};
 use super::options::{SolveMethod, SolverOptions};
 use super::workspace;
 use crate::error::{finite, Error, JointLabel};

@@ -4,7 +4,8 @@
 //! derived from the pose, so the assembly the user drew is the one solved.
 
 use super::builder::PlanarBuilder;
-use super::joint::{check_builder, BodyId, JointId, JointKind};
+use super::ids::{check_builder, next_id, BodyId, JointId};
+use super::joint::JointKind;
 use super::options::SolverOptions;
 use super::planar::PlanarLinkage;
 use crate::error::{finite, Error};
@@ -97,7 +98,7 @@ impl PoseBuilder {
     pub fn new() -> Self {
         Self {
             names: vec!["ground".into()],
-            identity: super::joint::next_id(),
+            identity: next_id(),
             ..Default::default()
         }
     }
