@@ -200,7 +200,7 @@ fn description_and_points_round_trip_and_reach_the_model() {
     let points: Vec<(&str, usize, [f64; 2])> = model
         .points
         .iter()
-        .map(|p| (p.name.as_str(), p.body, [p.local.x, p.local.y]))
+        .map(|p| (p.name.as_str(), p.body.index(), [p.local.x, p.local.y]))
         .collect();
     assert_eq!(
         points,

@@ -26,7 +26,7 @@ fn eom() -> GeneralisedEom<linkdyn::PlanarLinkage> {
 fn tip() -> NamedPoint {
     NamedPoint {
         name: "tip".into(),
-        body: 2,
+        body: BodyId::new(2),
         local: Vec2::new(0.045, 0.02),
     }
 }
@@ -101,7 +101,10 @@ fn the_groups_asked_for_are_the_columns_written() {
     assert_eq!(bodies.names().len(), 8 + 2 * 3);
     let loads = Table::new(&eom, &[], Columns::default()).unwrap();
     assert_eq!(loads.names().len(), 8 + 2 * 2);
-    let bad = NamedPoint { body: 9, ..tip() };
+    let bad = NamedPoint {
+        body: BodyId::new(9),
+        ..tip()
+    };
     assert!(Table::new(&eom, &[bad], Columns::BASE).is_err());
 }
 

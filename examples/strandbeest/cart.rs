@@ -347,7 +347,7 @@ impl Walker for CartWalker<'_> {
     }
     fn wheel(&self) -> Option<Wheel> {
         Some(Wheel {
-            body: self.bodies.wheel.index(),
+            body: self.bodies.wheel,
             radius: WHEEL_RADIUS,
             shaft_torque: 0.0,
         })

@@ -511,7 +511,7 @@ impl ModelFile {
                 check_point(&field, p)?;
                 out.push(NamedPoint {
                     name: name.clone(),
-                    body: i,
+                    body: i.into(),
                     local: vec2(p),
                 });
             }

@@ -219,7 +219,7 @@ impl Walker for HorseWalker<'_> {
     }
     fn wheel(&self) -> Option<Wheel> {
         Some(Wheel {
-            body: bodies::WHEEL,
+            body: bodies::WHEEL.into(),
             radius: self.machine.dims.r11,
             shaft_torque: match self.options.drive {
                 Drive::WheelShaft => -self.options.torque,

@@ -50,7 +50,9 @@ use crate::forces::{ForceAnalysis, Reactions};
 use crate::kinematics::Configuration;
 use crate::linkage::{JointKind, Linkage};
 use crate::math::Vec2;
-use crate::{Error, Result};
+#[cfg(doc)]
+use crate::Error;
+use crate::Result;
 use std::fmt;
 use std::io::{self, Write};
 
@@ -60,8 +62,8 @@ use std::io::{self, Write};
 pub struct NamedPoint {
     /// Name, used in column names and drawings.
     pub name: String,
-    /// Body index (0 is the ground).
-    pub body: usize,
+    /// The body (0 is the ground).
+    pub body: crate::BodyId,
     /// The point in the body frame, m.
     pub local: Vec2,
 }
@@ -137,7 +139,8 @@ impl<'a, L: Linkage> Table<'a, L> {
     /// [`ColumnGroup::Points`]).
     ///
     /// # Errors
-    /// [`Error::UnknownIndex`] for a point on a body the linkage does not have; with
+    /// [`Error::UnknownIndex`] for a point on a body the linkage does not have
+    /// ([`Error::ForeignId`] for another builder's body); with
     /// [`ColumnGroup::Forces`], the errors of [`ForceAnalysis::new`] (a linkage that shows
     /// no joints).
     pub fn new(
@@ -146,14 +149,9 @@ impl<'a, L: Linkage> Table<'a, L> {
         columns: Columns,
     ) -> Result<Self> {
         let linkage = eom.linkage();
-        let n = linkage.body_count();
-        if let Some(p) = points.iter().find(|p| p.body >= n) {
-            return Err(Error::UnknownIndex {
-                kind: "body",
-                index: p.body,
-                count: n,
-                item: format!("Table::new: point {}", p.name),
-            });
+        let bodies = linkage.bodies();
+        for p in points {
+            bodies.check(p.body, &format!("Table::new: point {}", p.name))?;
         }
         let forces = if columns.contains(ColumnGroup::Forces) {
             let fa = ForceAnalysis::new(eom)?;

@@ -91,8 +91,8 @@ pub fn landing(
 /// ground line below it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wheel {
-    /// The wheel's body index.
-    pub body: usize,
+    /// The wheel's body.
+    pub body: crate::BodyId,
     /// Radius, m.
     pub radius: f64,
     /// Torque a drive applies on its shaft, N·m (0 without one).
@@ -145,7 +145,7 @@ pub fn ground_forces(
     let body = cfg.body(w.body);
     let wheel_alpha = body.h * alpha + body.h_prime * omega * omega;
     // Wheel about its centre: J φ̈ = r·f_t + T_drive (contact force (f_t, N) at (0, −r)).
-    let f_t = (masses[w.body].inertia * wheel_alpha - w.shaft_torque) / w.radius;
+    let f_t = (masses[w.body.index()].inertia * wheel_alpha - w.shaft_torque) / w.radius;
     let contact = body.origin - Vec2::new(0.0, w.radius);
     // (r_c − P) × (f_t, N) = dx·N − dy·f_t.
     let d = contact - foot;
@@ -154,7 +154,7 @@ pub fn ground_forces(
             theta: cfg.theta(),
             condition: f64::INFINITY,
             limit: f64::MAX,
-            body: w.body,
+            body: w.body.index(),
         });
     }
     let wheel_force = Vec2::new(f_t, (ang + d.y * f_t) / d.x);

@@ -85,7 +85,7 @@ impl Walker for Spokes {
     }
     fn wheel(&self) -> Option<Wheel> {
         Some(Wheel {
-            body: WHEEL.index(),
+            body: WHEEL,
             radius: RADIUS,
             shaft_torque: 0.0,
         })
