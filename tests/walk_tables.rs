@@ -2,7 +2,8 @@
 //! pose (the frame's pitch on a tip, written in the test support independently of the
 //! crate) and against the exact EOM: what the tables report of themselves (ground,
 //! intervals, the EOM per foot, the interpolation error of the touch-down heights), the
-//! support rule on the tables, and every field of a walk's support changes.
+//! support rule on the tables, every field of a walk's support changes, and the landing
+//! rules (three to five spokes) against the exact walk's.
 
 use linkdyn::eom::TableOptions;
 use linkdyn::simulate::{InitialState, SimulationOptions, WorkBooking};
@@ -241,7 +242,7 @@ fn the_tabulated_walks_switches_match_the_closed_form() {
     }
 }
 
-fn three_spoke_settings(duration: f64, start: InitialState) -> WalkSettings {
+fn walk_settings(duration: f64, start: InitialState) -> WalkSettings {
     WalkSettings {
         run: SimulationOptions {
             duration,
@@ -278,7 +279,7 @@ fn three_spokes_on_tables_stop_at_every_touch_down() {
     let walker = Spokes::new(3);
     let t = WalkTables::new(&walker, Ground::default(), &TableOptions::default()).unwrap();
     let drive = || -> Vec<Box<dyn Load>> { vec![Box::new(spokes::drive(TORQUE).unwrap())] };
-    let s = three_spoke_settings(1.0, InitialState::at_rest(0.0));
+    let s = walk_settings(1.0, InitialState::at_rest(0.0));
     let w = t.walk(0, drive(), &s).unwrap();
     assert_eq!(w.stalled, None);
     assert!(w.switches.len() >= 3, "{}", w.switches.len());
@@ -297,7 +298,7 @@ fn three_spokes_on_tables_stop_at_every_touch_down() {
         foot_x += tip.x;
         assert!((sw.foot_x - foot_x).abs() < 1e-8, "{sw:?} vs {foot_x}");
     }
-    let mut kept = three_spoke_settings(0.3, InitialState::at_rest(0.0));
+    let mut kept = walk_settings(0.3, InitialState::at_rest(0.0));
     kept.impact = linkdyn::walking::ImpactLaw::CrankSpeedContinuous;
     let c = t.walk(0, drive(), &kept).unwrap();
     assert!(!c.switches.is_empty());
@@ -315,7 +316,7 @@ fn on_tables_a_backward_landing_keeps_the_old_foot() {
     let walker = Spokes::new(3);
     let t = WalkTables::new(&walker, Ground::default(), &TableOptions::default()).unwrap();
     let loads: Vec<Box<dyn Load>> = vec![Box::new(drive(TORQUE).unwrap())];
-    let s = three_spoke_settings(1.0, InitialState::new(0.0, 20.0));
+    let s = walk_settings(1.0, InitialState::new(0.0, 20.0));
     let w = t.walk(0, loads, &s).unwrap();
     assert_eq!(w.stalled, None);
     let (first, second) = (w.switches[0], w.switches[1]);
@@ -350,11 +351,50 @@ fn on_tables_without_a_drive_the_reversing_landing_stalls() {
     walker.torque = 0.0;
     let t = WalkTables::new(&walker, Ground::default(), &TableOptions::default()).unwrap();
     let loads: Vec<Box<dyn Load>> = vec![Box::new(drive(0.0).unwrap())];
-    let s = three_spoke_settings(1.0, InitialState::new(0.0, -5.0));
+    let s = walk_settings(1.0, InitialState::new(0.0, -5.0));
     let w = t.walk(0, loads, &s).unwrap();
     assert_eq!(w.switches.len(), 1, "{:?}", w.switches);
     let sw = w.switches[0];
     assert_eq!(w.stalled, Some(sw.t));
     assert_eq!((sw.from, sw.to, sw.omega.1), (0, 1, 0.0), "{sw:?}");
     assert!(w.samples.last().unwrap().t <= sw.t + 1e-12);
+}
+
+/// The landing decisions on tables are the exact walk's: walkers of three to five spokes
+/// (whose plastic impacts can reverse the crank) from rest and rolling either way, driven
+/// either way or not at all: the same support changes, the same rests.
+#[test]
+fn landing_decisions_on_tables_are_the_exact_walks() {
+    let mut compared = 0;
+    let mut rests = 0;
+    for n in 3..=5 {
+        for torque in [1.0, 0.0, -1.0] {
+            let mut walker = Spokes::new(n);
+            walker.torque = torque;
+            let t = WalkTables::new(&walker, Ground::default(), &TableOptions::default()).unwrap();
+            for omega in [-20.0, -5.0, 0.0, 5.0, 20.0] {
+                let s = walk_settings(0.6, InitialState::new(0.0, omega));
+                let Ok(exact) = linkdyn::walking::walk(&walker, &s) else {
+                    continue;
+                };
+                let support = walker.first_support(0.0).unwrap();
+                let loads: Vec<Box<dyn Load>> = vec![Box::new(drive(torque).unwrap())];
+                let tab = t.walk(support, loads, &s).unwrap();
+                assert_eq!(exact.summary.stalled.is_some(), tab.stalled.is_some());
+                assert_eq!(
+                    exact.switches.len(),
+                    tab.switches.len(),
+                    "{n} {torque} {omega}"
+                );
+                for (a, b) in exact.switches.iter().zip(&tab.switches) {
+                    assert_eq!((a.from, a.to), (b.from, b.to), "{n} {torque} {omega}");
+                    assert_eq!(a.omega.1 == 0.0, b.omega.1 == 0.0, "{a:?} {b:?}");
+                    rests += usize::from(a.omega.1 == 0.0 && a.from == a.to);
+                    compared += 1;
+                }
+            }
+        }
+    }
+    eprintln!("{compared} switches compared, {rests} kept");
+    assert!(compared > 20 && rests > 0, "{compared} {rests}");
 }
