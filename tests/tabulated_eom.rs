@@ -628,8 +628,8 @@ fn the_tabulated_non_conservative_moments_are_the_exact_ones() {
         .with_load(Torque::new(3, 2, custom).unwrap())
         .unwrap()
         .with_load(TorsionSpringDamper {
-            a: 2,
-            b: 3,
+            a: BodyId::new(2),
+            b: BodyId::new(3),
             stiffness: 0.5,
             rest_angle: 0.2,
             damping: 0.01,
