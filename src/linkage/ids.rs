@@ -146,8 +146,7 @@ impl Default for BodyId {
 /// let (other, _) = build();
 /// assert_eq!(one?.bodies().check(rocker, "my load")?, 3);
 /// assert!(other?.bodies().check(rocker, "my load").is_err()); // another builder's id
-/// assert!(one_of_four().check(BodyId::new(4), "my load").is_err()); // no body 4
-/// # fn one_of_four() -> linkdyn::Bodies { linkdyn::Bodies::new(4) }
+/// assert!(linkdyn::Bodies::new(4).check(BodyId::new(4), "my load").is_err()); // no body 4
 /// # Ok::<(), linkdyn::Error>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
