@@ -409,10 +409,7 @@ impl Plan {
     ) -> Result<()> {
         let dt = theta - cfg.theta();
         let incremental = cfg.is_solved();
-        let dyads = &cfg.branch().dyads;
-        let prev =
-            (incremental && dyads.len() == self.steps.len()).then(|| (cfg.theta(), &dyads[..]));
-        self.cluster_motion(cx, theta, prev, s)?;
+        self.cluster_motion(cx, theta, self.previous(cfg), s)?;
         let n = self.n_angles;
         let parts = cfg.solver_parts();
         // Without a reduced Newton the base is the ground: relative is absolute, and
@@ -456,10 +453,7 @@ impl Plan {
             cfg.invalidate();
             return Err(non_finite_error(theta));
         }
-        let branch = cfg.branch_mut();
-        branch.dyads.clone_from(&s.state);
-        branch.jacobian_sign = 0.0;
-        cfg.mark_solved_as_written(theta);
+        self.record(theta, cfg, s);
         Ok(())
     }
 
@@ -474,10 +468,7 @@ impl Plan {
         s: &mut DyadScratch,
     ) -> Result<()> {
         let dt = theta - cfg.theta();
-        let dyads = &cfg.branch().dyads;
-        let prev =
-            (cfg.is_solved() && dyads.len() == self.steps.len()).then(|| (cfg.theta(), &dyads[..]));
-        self.cluster_motion(cx, theta, prev, s)?;
+        self.cluster_motion(cx, theta, self.previous(cfg), s)?;
         if let Some(r) = &self.reduced {
             self.reduced_newton(cx, r, theta, cfg, s)?;
         }
@@ -515,6 +506,24 @@ impl Plan {
         Ok(())
     }
 
+    /// The input and dyad records of the solution `cfg` holds, from which the next solve
+    /// tells a change point passed; `None` without one of this plan's.
+    #[inline]
+    fn previous<'c>(&self, cfg: &'c Configuration) -> Option<(f64, &'c [DyadState])> {
+        let dyads = &cfg.branch().dyads;
+        (cfg.is_solved() && dyads.len() == self.steps.len()).then(|| (cfg.theta(), &dyads[..]))
+    }
+
+    /// Records the branch of the solution just written into `cfg` (its dyads' records, no
+    /// Newton orientation) and marks it solved at `theta`.
+    #[inline]
+    fn record(&self, theta: f64, cfg: &mut Configuration, s: &DyadScratch) {
+        let branch = cfg.branch_mut();
+        branch.dyads.clone_from(&s.state);
+        branch.jacobian_sign = 0.0;
+        cfg.mark_solved_as_written(theta);
+    }
+
     /// Writes the solution that [`Self::solve_scratch`] left in `s` into `cfg`.
     pub(super) fn commit(&self, theta: f64, cfg: &mut Configuration, s: &DyadScratch) {
         let src = if self.reduced.is_none() {
@@ -536,10 +545,7 @@ impl Plan {
         parts.q.copy_from_slice(&s.q);
         parts.q_h.copy_from_slice(&s.qh);
         parts.q_h_prime.copy_from_slice(&s.qhh);
-        let branch = cfg.branch_mut();
-        branch.dyads.clone_from(&s.state);
-        branch.jacobian_sign = 0.0;
-        cfg.mark_solved_as_written(theta);
+        self.record(theta, cfg, s);
     }
 
     /// The dyad records at the reference input `theta` (modes as the plan holds them),
