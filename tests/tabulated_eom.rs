@@ -71,6 +71,32 @@ fn probed_errors(eom: &GeneralisedEom<FourBar>, table: &TabulatedEom) -> [f64; 3
     [err[0] / scale[0], err[1] / scale[1], err[2] / scale[2]]
 }
 
+/// The four-bar of [`four_bar`] (damper 0.3) with loads evaluated at run time on tables: a
+/// motor line on the crank, a custom law between coupler and rocker, a damped torsion
+/// spring.
+fn four_bar_with_run_time_loads() -> GeneralisedEom<FourBar> {
+    let motor = TorqueLaw::MotorLine {
+        stall_torque: 0.2,
+        no_load_speed: 40.0,
+    };
+    let custom = TorqueLaw::Custom(Arc::new(|t: f64, theta: f64, omega: f64| {
+        0.01 * (3.0 * t).sin() + 0.002 * theta.cos() - 1e-4 * omega
+    }));
+    four_bar(0.3)
+        .with_load(Torque::new(1, 0, motor).unwrap())
+        .unwrap()
+        .with_load(Torque::new(3, 2, custom).unwrap())
+        .unwrap()
+        .with_load(TorsionSpringDamper {
+            a: BodyId::new(2),
+            b: BodyId::new(3),
+            stiffness: 0.5,
+            rest_angle: 0.2,
+            damping: 0.01,
+        })
+        .unwrap()
+}
+
 #[test]
 fn four_bar_table_error_anywhere_is_within_the_reported_bound() {
     let eom = four_bar(0.0);
@@ -187,26 +213,7 @@ fn unforced_tabulated_run_keeps_the_tabulated_energy() {
 
 #[test]
 fn damper_and_torque_laws_are_evaluated_at_run_time_on_tabulated_factors() {
-    let motor = TorqueLaw::MotorLine {
-        stall_torque: 0.2,
-        no_load_speed: 40.0,
-    };
-    let custom = TorqueLaw::Custom(Arc::new(|t: f64, theta: f64, omega: f64| {
-        0.01 * (3.0 * t).sin() + 0.002 * theta.cos() - 1e-4 * omega
-    }));
-    let eom = four_bar(0.3)
-        .with_load(Torque::new(1, 0, motor).unwrap())
-        .unwrap()
-        .with_load(Torque::new(3, 2, custom).unwrap())
-        .unwrap()
-        .with_load(TorsionSpringDamper {
-            a: BodyId::new(2),
-            b: BodyId::new(3),
-            stiffness: 0.5,
-            rest_angle: 0.2,
-            damping: 0.01,
-        })
-        .unwrap();
+    let eom = four_bar_with_run_time_loads();
     let options = TableOptions {
         tolerance: Some(1e-7),
         ..periodic(256)
@@ -615,26 +622,7 @@ fn a_zero_tolerance_is_refused_as_a_bad_option() {
 /// fewer loads than the table's is an error naming the load.
 #[test]
 fn the_tabulated_non_conservative_moments_are_the_exact_ones() {
-    let motor = TorqueLaw::MotorLine {
-        stall_torque: 0.2,
-        no_load_speed: 40.0,
-    };
-    let custom = TorqueLaw::Custom(Arc::new(|t: f64, theta: f64, omega: f64| {
-        0.01 * (3.0 * t).sin() + 0.002 * theta.cos() - 1e-4 * omega
-    }));
-    let eom = four_bar(0.3)
-        .with_load(Torque::new(1, 0, motor).unwrap())
-        .unwrap()
-        .with_load(Torque::new(3, 2, custom).unwrap())
-        .unwrap()
-        .with_load(TorsionSpringDamper {
-            a: BodyId::new(2),
-            b: BodyId::new(3),
-            stiffness: 0.5,
-            rest_angle: 0.2,
-            damping: 0.01,
-        })
-        .unwrap();
+    let eom = four_bar_with_run_time_loads();
     let table = TabulatedEom::new(&eom, 0.0, TAU, &periodic(512)).unwrap();
     let count = eom.loads().len();
     let mut cfg = eom.linkage().configuration();
