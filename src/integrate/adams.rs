@@ -30,6 +30,13 @@ pub(super) struct NewtonDense {
 }
 
 impl NewtonDense {
+    /// No terms yet: a buffer for [`Adams::attempt`] to fill.
+    const EMPTY: NewtonDense = NewtonDense {
+        nodes: [0.0; MAX_ORDER],
+        g: [[0.0; 2]; MAX_ORDER + 1],
+        terms: 0,
+    };
+
     /// y(t0 + s·h) − y0, for s in [0, 1]: the moments ∫₀ˢ v^q ωⱼ(v) dv by the recurrence
     /// of `Adams::attempt`, from s^(q+1)/(q + 1).
     pub(super) fn increment(&self, s: f64, h: f64) -> State {
@@ -219,28 +226,60 @@ impl History {
 }
 
 /// The nodes sⱼ = (xⱼ − x₀)/h of the first `top` history times `t` (newest first, so
-/// s₀ = 0 and the others are negative) and the integrated Newton basis wⱼ = ∫₀¹ ωⱼ(s) ds,
+/// s₀ = 0 and the others are negative), into `nodes` (zero beyond), and the integrated Newton basis wⱼ = ∫₀¹ ωⱼ(s) ds,
 /// ωⱼ(s) = Π_{i<j} (s − sᵢ), for j ≤ `top` (≤ [`MAX_ORDER`]).
 ///
 /// With the moments Mⱼ(q) = ∫₀¹ s^q ωⱼ(s) ds: M₀(q) = 1/(q + 1) and, since
 /// ω_{j+1}(s) = (s − sⱼ) ωⱼ(s), M_{j+1}(q) = Mⱼ(q + 1) − sⱼ Mⱼ(q); wⱼ = Mⱼ(0). With the
 /// past nodes at or behind 0 every term is ≥ 0, so the recurrence only adds.
-fn integrated_basis(t: &[f64; SLOTS], h: f64, top: usize) -> ([f64; MAX_ORDER], [f64; SLOTS]) {
-    let mut nodes = [0.0; MAX_ORDER];
+fn integrated_basis(
+    t: &[f64; SLOTS],
+    h: f64,
+    top: usize,
+    nodes: &mut [f64; MAX_ORDER],
+) -> [f64; SLOTS] {
+    // One straight-line body per `top`, so that each pass updates exactly the moments the
+    // later passes read, in registers.
+    match top {
+        0 => basis_of::<0>(t, h, nodes),
+        1 => basis_of::<1>(t, h, nodes),
+        2 => basis_of::<2>(t, h, nodes),
+        3 => basis_of::<3>(t, h, nodes),
+        4 => basis_of::<4>(t, h, nodes),
+        5 => basis_of::<5>(t, h, nodes),
+        6 => basis_of::<6>(t, h, nodes),
+        7 => basis_of::<7>(t, h, nodes),
+        8 => basis_of::<8>(t, h, nodes),
+        9 => basis_of::<9>(t, h, nodes),
+        10 => basis_of::<10>(t, h, nodes),
+        11 => basis_of::<11>(t, h, nodes),
+        12 => basis_of::<12>(t, h, nodes),
+        _ => basis_of::<{ MAX_ORDER + 1 }>(t, h, nodes),
+    }
+}
+
+/// [`integrated_basis`] for `TOP` (≤ `MAX_ORDER` + 1) known when compiled.
+#[inline(always)]
+fn basis_of<const TOP: usize>(
+    t: &[f64; SLOTS],
+    h: f64,
+    nodes: &mut [f64; MAX_ORDER],
+) -> [f64; SLOTS] {
+    *nodes = [0.0; MAX_ORDER];
     let mut w = [0.0; SLOTS];
     let mut moments = RECIPROCALS;
     w[0] = 1.0;
-    for j in 0..top {
+    for j in 0..TOP {
         let sj = (t[j] - t[0]) / h;
         if j < MAX_ORDER {
             nodes[j] = sj;
         }
-        for q in 0..top - j {
+        for q in 0..TOP - j {
             moments[q] = moments[q + 1] - sj * moments[q];
         }
         w[j + 1] = moments[0];
     }
-    (nodes, w)
+    w
 }
 
 /// 1/(m + 1) for m = 0, 1, …: the integrals ∫₀¹ sᵐ ds.
@@ -357,10 +396,12 @@ impl Adams {
         };
         let mut order = 1;
         let mut starting = true;
+        let mut dense = NewtonDense::EMPTY;
+        let mut inv_d = [0.0; SLOTS];
         while t < t_end {
             let t1;
             (h, t1) = o.next_step(t, y, t_end, h, &stats)?;
-            let step = self.attempt(sys, y, t1, h, order, &mut stats)?;
+            let step = self.attempt(sys, (y, t1, h, order), &mut dense, &mut inv_d, &mut stats)?;
             let step = match step {
                 Some(s) if s.err[1] <= 1.0 => s,
                 rejected => {
@@ -385,7 +426,7 @@ impl Adams {
                 y0: y,
                 y1: step.y1,
                 h,
-                dense: Dense::Adams(step.dense),
+                dense: Dense::Adams(dense),
             };
             match self
                 .events
@@ -406,7 +447,7 @@ impl Adams {
                     // Keep what the next step (and its order-raising estimate) can use.
                     let f1 = derivative(sys, t1, step.y1, &mut stats)?;
                     let upto = self.history.len.min(order + 1).min(step.n_inv);
-                    self.history.push(t1, f1, &step.inv_d, upto);
+                    self.history.push(t1, f1, &inv_d, upto);
                     stats.accepted += 1;
                     observer(Report::Step(&view));
                     (t, y) = (t1, step.y1);
@@ -420,7 +461,7 @@ impl Adams {
                     (t, y) = (record.t, record.after);
                     let f = derivative(sys, t, y, &mut stats)?;
                     if record.action == EventAction::Continue
-                        && self.continues(t_step, h, &step.dense, t, y, f)
+                        && self.continues(t_step, h, &dense, t, y, f)
                     {
                         // The same model on: the truncated step is a shorter step, and the
                         // event time a new history point.
@@ -448,7 +489,9 @@ impl Adams {
     }
 
     /// One PEC step of order `order` and size h from the newest history point (state y) to
-    /// t1. `None` if the predicted or corrected state is not finite.
+    /// t1, its dense output into `dense` and 1/(t1 − xⱼ) into `inv_d` (the caller's, so
+    /// that neither is copied on the way out). `None` if the predicted or corrected state
+    /// is not finite.
     ///
     /// With s = (t − tₙ)/h and the past nodes sⱼ = (xⱼ − tₙ)/h, the Newton basis
     /// ωⱼ(s) = Π_{i<j} (s − sᵢ) integrates to wⱼ = ∫₀¹ ωⱼ; with Gⱼ = hʲ f[x₀, …, xⱼ] the
@@ -457,10 +500,9 @@ impl Adams {
     fn attempt<S: OdeSystem + ?Sized>(
         &self,
         sys: &mut S,
-        y: State,
-        t1: f64,
-        h: f64,
-        order: usize,
+        (y, t1, h, order): (State, f64, f64, usize),
+        dense: &mut NewtonDense,
+        inv_d: &mut [f64; SLOTS],
         stats: &mut Stats,
     ) -> Result<Option<Attempt>> {
         let hist = &self.history;
@@ -471,9 +513,10 @@ impl Adams {
         } else {
             k
         };
-        let (nodes, w) = integrated_basis(&hist.t, h, top);
-        // Predictor.
-        let mut g = [[0.0; 2]; SLOTS];
+        let w = integrated_basis(&hist.t, h, top, &mut dense.nodes);
+        // Predictor, its terms Gⱼ = hʲ f[x₀, …, xⱼ] kept as the dense output's first k.
+        let g = &mut dense.g;
+        *g = [[0.0; 2]; MAX_ORDER + 1];
         let mut sum = [0.0; 2];
         let mut hk = 1.0;
         for j in 0..k {
@@ -489,7 +532,7 @@ impl Adams {
         let fp = derivative(sys, t1, predicted, stats)?;
         // Divided differences with the new point: ĝⱼ = f[t1, x₀, …, x_{j−1}].
         let n_inv = hist.len.min(k + 2).min(MAX_ORDER);
-        let inv_d = hist.inverse_gaps(t1, n_inv);
+        *inv_d = hist.inverse_gaps(t1, n_inv);
         let mut ext = [fp; 3]; // ĝ_{k−1}, ĝₖ, ĝ_{k+1}
         let mut carry = fp;
         for j in 1..=top {
@@ -534,17 +577,8 @@ impl Adams {
         ];
         // Dense output: the corrector polynomial in Newton form, Ĝₖ last.
         g[k] = [ext[1][0] * hk, ext[1][1] * hk];
-        Ok(Some(Attempt {
-            y1,
-            err,
-            dense: NewtonDense {
-                nodes,
-                g: std::array::from_fn(|j| if j <= k { g[j] } else { [0.0; 2] }),
-                terms: k + 1,
-            },
-            inv_d,
-            n_inv,
-        }))
+        dense.terms = k + 1;
+        Ok(Some(Attempt { y1, err, n_inv }))
     }
 
     /// Whether the integration may go on with its history after a `Continue` event at
@@ -607,10 +641,8 @@ struct Attempt {
     /// Error norms of the terms of orders k − 1, k (the step's estimate) and k + 1; NaN
     /// where not available.
     err: [f64; 3],
-    /// The step's dense output.
-    dense: NewtonDense,
-    /// 1/(t1 − xⱼ) for the first `n_inv` history points, for the history update.
-    inv_d: [f64; SLOTS],
+    /// How many of the history points the step's 1/(t1 − xⱼ) were taken for (the history
+    /// update's denominators).
     n_inv: usize,
 }
 
@@ -680,7 +712,8 @@ mod tests {
             for (j, tj) in t.iter_mut().enumerate() {
                 *tj = 7.0 - j as f64 * h;
             }
-            let (nodes, w) = integrated_basis(&t, h, MAX_ORDER);
+            let mut nodes = [f64::NAN; MAX_ORDER];
+            let w = integrated_basis(&t, h, MAX_ORDER, &mut nodes);
             let mut factorial = 1.0;
             for j in 0..=MAX_ORDER {
                 if j > 0 {
@@ -777,13 +810,20 @@ mod tests {
                     .push(t, Oscillator.derivative(t, exact(t)).unwrap(), &inv_d, upto);
             }
             let mut stats = Stats::default();
+            let (mut dense, mut inv_d) = (NewtonDense::EMPTY, [0.0; SLOTS]);
             let step = a
-                .attempt(&mut Oscillator, exact(0.0), h, h, k, &mut stats)
+                .attempt(
+                    &mut Oscillator,
+                    (exact(0.0), h, h, k),
+                    &mut dense,
+                    &mut inv_d,
+                    &mut stats,
+                )
                 .unwrap()
                 .unwrap();
             assert_eq!(stats.derivative_evaluations, 1);
             let y0 = exact(0.0);
-            let end = step.dense.increment(1.0, h);
+            let end = dense.increment(1.0, h);
             for i in 0..2 {
                 let dy = step.y1[i] - y0[i];
                 assert!(
@@ -793,7 +833,7 @@ mod tests {
                 );
             }
             let eps = 1e-7;
-            let slope = step.dense.increment(eps, h);
+            let slope = dense.increment(eps, h);
             let f0 = [y0[1], -y0[0]];
             for i in 0..2 {
                 assert!(
