@@ -535,13 +535,19 @@ impl Adams {
         *inv_d = hist.inverse_gaps(t1, n_inv);
         let mut ext = [fp; 3]; // ĝ_{k−1}, ĝₖ, ĝ_{k+1}
         let mut carry = fp;
-        for j in 1..=top {
-            let inv = inv_d[j - 1];
-            let e = hist.e[j - 1];
-            carry = [(carry[0] - e[0]) * inv, (carry[1] - e[1]) * inv];
-            if j + 1 >= k && j <= k + 1 {
-                ext[j + 1 - k] = carry;
-            }
+        let next = |j: usize, carry: State| -> State {
+            let (inv, e) = (inv_d[j - 1], hist.e[j - 1]);
+            [(carry[0] - e[0]) * inv, (carry[1] - e[1]) * inv]
+        };
+        // ĝ₁ … ĝ_{k−2} are only on the way; from ĝ_{k−1} (ĝ₀ = fp when k = 1) they are
+        // kept, up to ĝ_top (top ≤ k + 1).
+        let kept = k.saturating_sub(1).max(1);
+        for j in 1..kept {
+            carry = next(j, carry);
+        }
+        for j in kept..=top {
+            carry = next(j, carry);
+            ext[j + 1 - k] = carry;
         }
         let term = |which: usize| -> State {
             // hʲ⁺¹ ĝⱼ wⱼ for j = k − 1 + which
