@@ -461,3 +461,39 @@ fn same_inputs_give_bit_identical_trajectories() {
         b.energy_balance_error.to_bits()
     );
 }
+
+/// A borrowed linkage is the linkage: a run over `&PlanarLinkage` books the work as one
+/// over the `PlanarLinkage` itself does (exactly, its angles being unwrapped), to the bit.
+#[test]
+fn a_run_over_a_borrowed_linkage_is_the_run_over_the_linkage() {
+    let (fb, _) = reference::four_bar(R[0], R[1], R[2], R[3], Assembly::Open, 0.5).unwrap();
+    assert!(fb.unwrapped_angles());
+    assert!(<&PlanarLinkage as Linkage>::unwrapped_angles(&&fb));
+    let torque = || Torque::new(1, 0, TorqueLaw::Constant(0.05)).unwrap();
+    let gravity = || Gravity::down(9.81).unwrap();
+    let owned = GeneralisedEom::new(fb.clone(), bars())
+        .unwrap()
+        .with_load(gravity())
+        .unwrap()
+        .with_load(torque())
+        .unwrap();
+    let borrowed = GeneralisedEom::new(&fb, bars())
+        .unwrap()
+        .with_load(gravity())
+        .unwrap()
+        .with_load(torque())
+        .unwrap();
+    let start = InitialState::new(0.5, 0.0);
+    let a = Simulation::new(&owned, tight(0.5, 1e-2))
+        .unwrap()
+        .run(start)
+        .unwrap();
+    let b = Simulation::new(&borrowed, tight(0.5, 1e-2))
+        .unwrap()
+        .run(start)
+        .unwrap();
+    assert_eq!(a.samples.len(), b.samples.len());
+    for (x, y) in a.samples.iter().zip(&b.samples) {
+        assert_eq!(bits(x), bits(y), "at t = {}", x.t);
+    }
+}

@@ -138,6 +138,9 @@ impl<L: Linkage + ?Sized> Linkage for &L {
     fn solve(&self, theta: f64, config: &mut Configuration) -> Result<()> {
         (**self).solve(theta, config)
     }
+    fn unwrapped_angles(&self) -> bool {
+        (**self).unwrapped_angles()
+    }
     fn joints(&self) -> Vec<JointView> {
         (**self).joints()
     }
