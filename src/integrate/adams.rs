@@ -226,8 +226,9 @@ impl History {
 }
 
 /// The nodes sⱼ = (xⱼ − x₀)/h of the first `top` history times `t` (newest first, so
-/// s₀ = 0 and the others are negative), into `nodes` (zero beyond), and the integrated Newton basis wⱼ = ∫₀¹ ωⱼ(s) ds,
-/// ωⱼ(s) = Π_{i<j} (s − sᵢ), for j ≤ `top` (≤ [`MAX_ORDER`]).
+/// s₀ = 0 and the others are negative), into `nodes` (zero beyond), and the integrated
+/// Newton basis wⱼ = ∫₀¹ ωⱼ(s) ds, ωⱼ(s) = Π_{i<j} (s − sᵢ), for j ≤ `top`
+/// (≤ [`MAX_ORDER`] + 1).
 ///
 /// With the moments Mⱼ(q) = ∫₀¹ s^q ωⱼ(s) ds: M₀(q) = 1/(q + 1) and, since
 /// ω_{j+1}(s) = (s − sⱼ) ωⱼ(s), M_{j+1}(q) = Mⱼ(q + 1) − sⱼ Mⱼ(q); wⱼ = Mⱼ(0). With the
