@@ -17,13 +17,13 @@ mod reactions;
 
 pub use reactions::{GroundReaction, JointReaction, Reactions};
 
-use crate::eom::GeneralisedEom;
+use crate::eom::{GeneralisedEom, Wrench};
 use crate::error::{finite, positive, Error};
 use crate::kinematics::Configuration;
 use crate::linkage::{JointId, JointKind, JointView, Linkage, Topology};
 use crate::math::{perp, rotate, rotate_sc, DenseLu, Vec2};
 use crate::Result;
-use reactions::{cross, Column};
+use reactions::{cross, Column, Scratch};
 
 /// Options of the force analysis. Defaults are stated per field.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -346,183 +346,20 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
             *out = self.workspace();
         }
         let theta = config.theta();
-        let inv_l = 1.0 / self.scale;
-        let masses = self.eom.masses();
         let s = &mut out.scratch;
         s.lu.clear();
-        let w2 = omega * omega;
         // Right-hand side: inertia terms, then minus the loads' wrenches.
-        for (i, b) in config.bodies().iter().enumerate() {
-            s.sc[i] = b.angle.sin_cos();
-        }
-        for (i, (b, m)) in config.bodies().iter().zip(masses).enumerate().skip(1) {
-            // The centre of gravity's r, h_g, h_g′ with the body's (sin φ, cos φ) reused.
-            let arm = rotate_sc(s.sc[i], m.cg);
-            let arm_perp = perp(arm);
-            s.cg[i] = b.origin + arm;
-            let h_g = b.origin_h + arm_perp * b.h;
-            let h_g_prime = b.origin_h_prime + arm_perp * b.h_prime - arm * (b.h * b.h);
-            let a = h_g * alpha + h_g_prime * w2;
-            let r = 3 * (i - 1);
-            s.rhs[r] = m.mass * a.x;
-            s.rhs[r + 1] = m.mass * a.y;
-            s.rhs[r + 2] = m.inertia * (b.h * alpha + b.h_prime * w2) * inv_l;
-        }
-        s.cg[0] = Vec2::zeros();
-        s.wrenches.clear();
-        let ctx = self.eom.context(t, omega, config);
-        for (k, load) in self.eom.loads().iter().enumerate() {
-            let first = s.wrenches.len();
-            if !load.wrenches(&ctx, &mut s.wrenches) {
-                return Err(Error::LoadWithoutWrenches {
-                    index: k,
-                    name: load.name(),
-                });
-            }
-            if let Some(w) = s.wrenches[first..].iter().find(|w| w.body >= nb) {
-                return Err(Error::UnknownIndex {
-                    kind: "body",
-                    index: w.body,
-                    count: nb,
-                    item: format!("force analysis: a wrench of load {k} ({})", load.name()),
-                });
-            }
-        }
-        let (mut f_frame, mut m_frame) = (Vec2::zeros(), 0.0);
-        for w in &s.wrenches {
-            if w.body == 0 {
-                f_frame += w.force;
-                m_frame += cross(w.point, w.force) + w.moment;
-            } else {
-                let r = 3 * (w.body - 1);
-                s.rhs[r] -= w.force.x;
-                s.rhs[r + 1] -= w.force.y;
-                s.rhs[r + 2] -= (cross(w.point - s.cg[w.body], w.force) + w.moment) * inv_l;
-            }
-        }
+        self.inertia_rows(omega, alpha, config, s);
+        self.collect_wrenches(t, omega, config, &mut s.wrenches)?;
+        let mut frame = self.subtract_wrenches(s);
         // Matrix: two columns per joint (force on a, minus on b), one for the drive.
-        for (j, v) in self.joints.iter().enumerate() {
-            let (ba, bb) = (config.body(v.a), config.body(v.b));
-            let (sa, sb) = (s.sc[v.a], s.sc[v.b]);
-            let (cols, axis, point) = match v.kind {
-                JointKind::Revolute => {
-                    let at = ba.origin + rotate_sc(sa, v.point_a);
-                    (
-                        [
-                            Column::Force {
-                                along: Vec2::new(1.0, 0.0),
-                                at,
-                            },
-                            Column::Force {
-                                along: Vec2::new(0.0, 1.0),
-                                at,
-                            },
-                        ],
-                        Vec2::new(sa.1, sa.0),
-                        at,
-                    )
-                }
-                JointKind::Prismatic { direction } => {
-                    let d = rotate_sc(sa, direction);
-                    let at = bb.origin + rotate_sc(sb, v.point_b);
-                    (
-                        [Column::Force { along: perp(d), at }, Column::Couple],
-                        d,
-                        at,
-                    )
-                }
-                JointKind::Rolling {
-                    direction, radius, ..
-                } => {
-                    let d = rotate_sc(sa, direction);
-                    let at = bb.origin + rotate_sc(sb, v.point_b) - perp(d) * radius;
-                    (
-                        [
-                            Column::Force { along: d, at },
-                            Column::Force { along: perp(d), at },
-                        ],
-                        d,
-                        at,
-                    )
-                }
-            };
-            s.columns[j] = cols;
-            s.axes[j] = axis;
-            let rj = &mut out.joints[j];
-            rj.a = v.a;
-            rj.b = v.b;
-            rj.kind = v.kind;
-            rj.point = point;
-            rj.frame_angle = ba.angle + self.frame_offsets[j];
-            for (c, col) in cols.iter().enumerate() {
-                let k = 2 * j + c;
-                for (body, sign) in [(v.a, 1.0), (v.b, -1.0)] {
-                    add_column(&mut s.lu, body, k, col, sign, &s.cg, inv_l);
-                }
-            }
-        }
-        let dv = &self.joints[self.drive];
-        let drive_col = match dv.kind {
-            JointKind::Prismatic { direction } => Column::Force {
-                along: rotate(config.body(dv.a).angle, direction),
-                at: config.body(dv.b).point(dv.point_b).position,
-            },
-            _ => Column::Couple,
-        };
-        let kd = 2 * self.joints.len();
-        for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
-            add_column(&mut s.lu, body, kd, &drive_col, sign, &s.cg, inv_l);
-        }
-        let piv = s.lu.factor_solve(&mut s.rhs);
-        if !(piv.ratio <= self.options.singular_ratio) {
-            return Err(Error::ReactionsUndetermined {
-                theta,
-                condition: piv.ratio,
-                limit: self.options.singular_ratio,
-                body: piv.weakest_row / 3 + 1,
-            });
-        }
-        let x = &s.rhs;
+        self.joint_columns(config, s, &mut out.joints);
+        let drive_col = self.drive_column(config, s);
+        self.factor_solve(theta, s)?;
         // Unpack: forces on a, the drive, and what the frame receives.
-        for (j, cols) in s.columns.iter().enumerate() {
-            let rj = &mut out.joints[j];
-            let (mut f, mut m) = (Vec2::zeros(), 0.0);
-            for (c, col) in cols.iter().enumerate() {
-                match col {
-                    Column::Force { along, .. } => f += along * x[2 * j + c],
-                    Column::Couple => m += x[2 * j + c] * self.scale,
-                }
-            }
-            rj.force = f;
-            rj.moment = m;
-            let axis = s.axes[j];
-            rj.local = Vec2::new(f.dot(&axis), f.dot(&perp(axis)));
-
-            let sign = if rj.a == 0 {
-                1.0
-            } else if rj.b == 0 {
-                -1.0
-            } else {
-                0.0
-            };
-            f_frame += f * sign;
-            m_frame += (cross(rj.point, f) + m) * sign;
-        }
-        let effort = match drive_col {
-            Column::Couple => x[kd] * self.scale,
-            Column::Force { .. } => x[kd],
-        };
-        for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
-            if body == 0 {
-                match drive_col {
-                    Column::Couple => m_frame += sign * effort,
-                    Column::Force { along, at } => {
-                        f_frame += along * (sign * effort);
-                        m_frame += sign * effort * cross(at, along);
-                    }
-                }
-            }
-        }
+        self.unpack_joints(&out.scratch, &mut out.joints, &mut frame);
+        let effort = self.drive_effort(drive_col, &out.scratch.rhs, &mut frame);
+        let (f_frame, m_frame) = frame;
         let finite_all = out
             .joints
             .iter()
@@ -549,6 +386,197 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         Ok(())
     }
 
+    /// The inertia part of the right-hand side: mᵢ a_gᵢ and Jᵢ αᵢ / L for every moving
+    /// body, keeping each body's (sin φ, cos φ) and its centre of gravity's position in `s`.
+    fn inertia_rows(&self, omega: f64, alpha: f64, config: &Configuration, s: &mut Scratch) {
+        let inv_l = 1.0 / self.scale;
+        let masses = self.eom.masses();
+        let w2 = omega * omega;
+        for (i, b) in config.bodies().iter().enumerate() {
+            s.sc[i] = b.angle.sin_cos();
+        }
+        for (i, (b, m)) in config.bodies().iter().zip(masses).enumerate().skip(1) {
+            // The centre of gravity's r, h_g, h_g′ with the body's (sin φ, cos φ) reused.
+            let arm = rotate_sc(s.sc[i], m.cg);
+            let arm_perp = perp(arm);
+            s.cg[i] = b.origin + arm;
+            let h_g = b.origin_h + arm_perp * b.h;
+            let h_g_prime = b.origin_h_prime + arm_perp * b.h_prime - arm * (b.h * b.h);
+            let a = h_g * alpha + h_g_prime * w2;
+            let r = 3 * (i - 1);
+            s.rhs[r] = m.mass * a.x;
+            s.rhs[r + 1] = m.mass * a.y;
+            s.rhs[r + 2] = m.inertia * (b.h * alpha + b.h_prime * w2) * inv_l;
+        }
+        s.cg[0] = Vec2::zeros();
+    }
+
+    /// Every load's wrenches at (t, θ̇, `config`) into `wrenches`.
+    ///
+    /// # Errors
+    /// [`Error::LoadWithoutWrenches`] for a load known only by its generalised moment,
+    /// [`Error::UnknownIndex`] for a wrench on a body that does not exist.
+    fn collect_wrenches(
+        &self,
+        t: f64,
+        omega: f64,
+        config: &Configuration,
+        wrenches: &mut Vec<Wrench>,
+    ) -> Result<()> {
+        let nb = self.eom.linkage().body_count();
+        wrenches.clear();
+        let ctx = self.eom.context(t, omega, config);
+        for (k, load) in self.eom.loads().iter().enumerate() {
+            let first = wrenches.len();
+            if !load.wrenches(&ctx, wrenches) {
+                return Err(Error::LoadWithoutWrenches {
+                    index: k,
+                    name: load.name(),
+                });
+            }
+            if let Some(w) = wrenches[first..].iter().find(|w| w.body >= nb) {
+                return Err(Error::UnknownIndex {
+                    kind: "body",
+                    index: w.body,
+                    count: nb,
+                    item: format!("force analysis: a wrench of load {k} ({})", load.name()),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Subtracts the loads' wrenches on the moving bodies from the right-hand side; returns
+    /// what the loads put on the frame (force, N; moment about the origin, N·m).
+    fn subtract_wrenches(&self, s: &mut Scratch) -> (Vec2, f64) {
+        let inv_l = 1.0 / self.scale;
+        let (mut f_frame, mut m_frame) = (Vec2::zeros(), 0.0);
+        for w in &s.wrenches {
+            if w.body == 0 {
+                f_frame += w.force;
+                m_frame += cross(w.point, w.force) + w.moment;
+            } else {
+                let r = 3 * (w.body - 1);
+                s.rhs[r] -= w.force.x;
+                s.rhs[r + 1] -= w.force.y;
+                s.rhs[r + 2] -= (cross(w.point - s.cg[w.body], w.force) + w.moment) * inv_l;
+            }
+        }
+        (f_frame, m_frame)
+    }
+
+    /// Each joint's two columns into the matrix (and `s`), and its bodies, kind, point and
+    /// frame angle into `joints`.
+    fn joint_columns(&self, config: &Configuration, s: &mut Scratch, joints: &mut [JointReaction]) {
+        let inv_l = 1.0 / self.scale;
+        for (j, v) in self.joints.iter().enumerate() {
+            let (cols, axis, point) = pair_columns(v, config, &s.sc);
+            s.columns[j] = cols;
+            s.axes[j] = axis;
+            let rj = &mut joints[j];
+            rj.a = v.a;
+            rj.b = v.b;
+            rj.kind = v.kind;
+            rj.point = point;
+            rj.frame_angle = config.body(v.a).angle + self.frame_offsets[j];
+            for (c, col) in cols.iter().enumerate() {
+                let k = 2 * j + c;
+                for (body, sign) in [(v.a, 1.0), (v.b, -1.0)] {
+                    add_column(&mut s.lu, body, k, col, sign, &s.cg, inv_l);
+                }
+            }
+        }
+    }
+
+    /// The drive's column (a couple, or a force along a prismatic drive's guide) into the
+    /// matrix, last; returns it.
+    fn drive_column(&self, config: &Configuration, s: &mut Scratch) -> Column {
+        let inv_l = 1.0 / self.scale;
+        let dv = &self.joints[self.drive];
+        let drive_col = match dv.kind {
+            JointKind::Prismatic { direction } => Column::Force {
+                along: rotate(config.body(dv.a).angle, direction),
+                at: config.body(dv.b).point(dv.point_b).position,
+            },
+            _ => Column::Couple,
+        };
+        let kd = 2 * self.joints.len();
+        for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
+            add_column(&mut s.lu, body, kd, &drive_col, sign, &s.cg, inv_l);
+        }
+        drive_col
+    }
+
+    /// Factors the matrix and solves in place of the right-hand side.
+    ///
+    /// # Errors
+    /// [`Error::ReactionsUndetermined`] beyond the options' pivot ratio.
+    fn factor_solve(&self, theta: f64, s: &mut Scratch) -> Result<()> {
+        let piv = s.lu.factor_solve(&mut s.rhs);
+        if !(piv.ratio <= self.options.singular_ratio) {
+            return Err(Error::ReactionsUndetermined {
+                theta,
+                condition: piv.ratio,
+                limit: self.options.singular_ratio,
+                body: piv.weakest_row / 3 + 1,
+            });
+        }
+        Ok(())
+    }
+
+    /// Each joint's force and couple on body a from the solution, in the ground and the
+    /// joint frame, adding what the frame receives to `frame` (force, moment).
+    fn unpack_joints(&self, s: &Scratch, joints: &mut [JointReaction], frame: &mut (Vec2, f64)) {
+        let x = &s.rhs;
+        for (j, cols) in s.columns.iter().enumerate() {
+            let rj = &mut joints[j];
+            let (mut f, mut m) = (Vec2::zeros(), 0.0);
+            for (c, col) in cols.iter().enumerate() {
+                match col {
+                    Column::Force { along, .. } => f += along * x[2 * j + c],
+                    Column::Couple => m += x[2 * j + c] * self.scale,
+                }
+            }
+            rj.force = f;
+            rj.moment = m;
+            let axis = s.axes[j];
+            rj.local = Vec2::new(f.dot(&axis), f.dot(&perp(axis)));
+
+            let sign = if rj.a == 0 {
+                1.0
+            } else if rj.b == 0 {
+                -1.0
+            } else {
+                0.0
+            };
+            frame.0 += f * sign;
+            frame.1 += (cross(rj.point, f) + m) * sign;
+        }
+    }
+
+    /// The drive effort from the solution `x` (N·m, or N along a prismatic guide), adding
+    /// its share on the frame to `frame` (force, moment).
+    fn drive_effort(&self, drive_col: Column, x: &[f64], frame: &mut (Vec2, f64)) -> f64 {
+        let dv = &self.joints[self.drive];
+        let kd = 2 * self.joints.len();
+        let effort = match drive_col {
+            Column::Couple => x[kd] * self.scale,
+            Column::Force { .. } => x[kd],
+        };
+        for (body, sign) in [(dv.b, 1.0), (dv.a, -1.0)] {
+            if body == 0 {
+                match drive_col {
+                    Column::Couple => frame.1 += sign * effort,
+                    Column::Force { along, at } => {
+                        frame.0 += along * (sign * effort);
+                        frame.1 += sign * effort * cross(at, along);
+                    }
+                }
+            }
+        }
+        effort
+    }
+
     fn check_state(&self, t: f64, omega: f64, alpha: f64, config: &Configuration) -> Result<()> {
         finite(|| "force analysis: time t".into(), t)?;
         finite(|| "force analysis: input rate θ̇".into(), omega)?;
@@ -567,6 +595,60 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
             });
         }
         Ok(())
+    }
+}
+
+/// A joint's two columns, its frame's x axis (world) and its point: a revolute pin's two
+/// force components at the pin; a guide's normal force through the slider point and its
+/// couple; a rolling contact's tangential and normal force at the contact.
+fn pair_columns(
+    v: &JointView,
+    config: &Configuration,
+    sc: &[(f64, f64)],
+) -> ([Column; 2], Vec2, Vec2) {
+    let (ba, bb) = (config.body(v.a), config.body(v.b));
+    let (sa, sb) = (sc[v.a], sc[v.b]);
+    match v.kind {
+        JointKind::Revolute => {
+            let at = ba.origin + rotate_sc(sa, v.point_a);
+            (
+                [
+                    Column::Force {
+                        along: Vec2::new(1.0, 0.0),
+                        at,
+                    },
+                    Column::Force {
+                        along: Vec2::new(0.0, 1.0),
+                        at,
+                    },
+                ],
+                Vec2::new(sa.1, sa.0),
+                at,
+            )
+        }
+        JointKind::Prismatic { direction } => {
+            let d = rotate_sc(sa, direction);
+            let at = bb.origin + rotate_sc(sb, v.point_b);
+            (
+                [Column::Force { along: perp(d), at }, Column::Couple],
+                d,
+                at,
+            )
+        }
+        JointKind::Rolling {
+            direction, radius, ..
+        } => {
+            let d = rotate_sc(sa, direction);
+            let at = bb.origin + rotate_sc(sb, v.point_b) - perp(d) * radius;
+            (
+                [
+                    Column::Force { along: d, at },
+                    Column::Force { along: perp(d), at },
+                ],
+                d,
+                at,
+            )
+        }
     }
 }
 
