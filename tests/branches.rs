@@ -49,6 +49,8 @@ fn branches_report_the_dyad_its_joints_and_where_its_mode_came_from() {
     assert_eq!(d.kind, DyadKind::Rrr);
     assert_eq!(d.joint, JointId::new(2));
     assert_eq!(d.pivots, [JointId::new(1), JointId::new(3)]);
+    // The coupler, pinned to the crank at P, then the rocker.
+    assert_eq!(d.bodies, [BodyId::new(2), BodyId::new(3)]);
     assert_eq!(d.source, BranchSource::Pose);
     // The open assembly with the rocker above the ground line: C left of P→Q.
     let cfg = pl.reference();
