@@ -237,3 +237,88 @@ fn solve_at_the_same_theta_reuses_only_its_own_solution() {
     b.solve(0.5, &mut cfg).unwrap();
     assert_eq!(cfg, before);
 }
+
+/// The slide of a point at distance `l` from `a` on the line `p0 + s·u` (|u| = 1), the far
+/// root: s = u·(a − p0) + √(l² − (u × (a − p0))²).
+fn far_slide(a: Vec2, p0: Vec2, u: Vec2, l: f64) -> f64 {
+    let e = a - p0;
+    let along = u.dot(&e);
+    let across = u.perp(&e);
+    along + (l * l - across * across).sqrt()
+}
+
+/// An RRP dyad on an inclined, offset guide: the slider stays on the line through
+/// (0.02, −0.03) at 0.6 rad, at the far root of the rod's circle about the crank pin,
+/// and the dyad path equals Newton.
+#[test]
+fn slider_crank_on_an_inclined_guide() {
+    let (r, l, gamma) = (0.1, 0.3, 0.6f64);
+    let (p0, u) = (Vec2::new(0.02, -0.03), Vec2::new(gamma.cos(), gamma.sin()));
+    let theta0 = 0.3f64;
+    let a0 = Vec2::new(theta0.cos(), theta0.sin()) * r;
+    let s0 = far_slide(a0, p0, u, l);
+    let c0 = p0 + u * s0;
+    let mut b = PlanarBuilder::new();
+    let g = BodyId::GROUND;
+    let crank = b.body("crank", theta0);
+    let rod = b.body("rod", (c0.y - a0.y).atan2(c0.x - a0.x));
+    let slider = b.body("slider", 0.0);
+    let input = b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+    b.revolute(crank, Vec2::new(r, 0.0), rod, Vec2::zeros());
+    b.revolute(rod, Vec2::new(l, 0.0), slider, Vec2::zeros());
+    b.prismatic(g, p0, u, slider, Vec2::zeros(), s0);
+    b.input(input, theta0);
+    let pl = b.build().unwrap();
+    let thetas = || (0..=360).map(|k| theta0 + k as f64 * TAU / 360.0);
+    march(&pl, thetas(), "inclined guide");
+    let mut cfg = pl.configuration();
+    for th in thetas() {
+        pl.solve(th, &mut cfg).unwrap();
+        let a = Vec2::new(th.cos(), th.sin()) * r;
+        let want = p0 + u * far_slide(a, p0, u, l);
+        let got = cfg.body(slider).origin;
+        assert!((got - want).norm() < 1e-12, "θ = {th}: {got:?} vs {want:?}");
+    }
+}
+
+/// An RRP dyad whose guide is on a moving body: a block slides along the crank's own
+/// axis, held by a link pinned to the ground at (d, 0); the block sits at
+/// s = d·cos θ + √(l² − d² sin² θ) along the crank, and the dyad path equals Newton.
+#[test]
+fn a_block_sliding_on_the_turning_crank() {
+    let (d, l) = (0.1, 0.25);
+    let slide = |th: f64| d * th.cos() + (l * l - (d * th.sin()).powi(2)).sqrt();
+    let theta0 = 0.3f64;
+    let c0 = Vec2::new(theta0.cos(), theta0.sin()) * slide(theta0);
+    let mut b = PlanarBuilder::new();
+    let g = BodyId::GROUND;
+    let crank = b.body("crank", theta0);
+    let block = b.body("block", theta0);
+    let link = b.body("link", c0.y.atan2(c0.x - d));
+    let input = b.revolute(g, Vec2::zeros(), crank, Vec2::zeros());
+    b.prismatic(
+        crank,
+        Vec2::zeros(),
+        Vec2::new(1.0, 0.0),
+        block,
+        Vec2::zeros(),
+        slide(theta0),
+    );
+    b.revolute(g, Vec2::new(d, 0.0), link, Vec2::zeros());
+    b.revolute(link, Vec2::new(l, 0.0), block, Vec2::zeros());
+    b.input(input, theta0);
+    let pl = b.build().unwrap();
+    let thetas = || (0..=360).map(|k| theta0 - k as f64 * TAU / 360.0);
+    march(&pl, thetas(), "block on the crank");
+    let mut cfg = pl.configuration();
+    for th in thetas() {
+        pl.solve(th, &mut cfg).unwrap();
+        let want = Vec2::new(th.cos(), th.sin()) * slide(th);
+        let got = cfg.body(block).origin;
+        assert!((got - want).norm() < 1e-12, "θ = {th}: {got:?} vs {want:?}");
+        assert!(
+            (cfg.body(block).angle - th).abs() < 1e-12,
+            "the block turns with the crank"
+        );
+    }
+}
