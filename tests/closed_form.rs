@@ -101,3 +101,29 @@ fn generic_four_bar_matches_closed_form_over_many_small_steps() {
         assert!(pl.residual(&cfg) < 1e-12);
     }
 }
+
+/// The closed forms name their bodies as the generic linkages `reference` builds for them
+/// do (the names a drawing, a table or a CSV column shows).
+#[test]
+fn closed_forms_name_their_bodies() {
+    let (pl, fb) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.5).unwrap();
+    let (sl, sc) = reference::slider_crank(0.03, 0.10, 0.01, Assembly::Open, 0.5).unwrap();
+    for (generic, closed, names) in [
+        (
+            &pl,
+            &fb as &dyn Linkage,
+            ["ground", "crank", "coupler", "rocker"],
+        ),
+        (
+            &sl,
+            &sc as &dyn Linkage,
+            ["ground", "crank", "rod", "slider"],
+        ),
+    ] {
+        assert_eq!(closed.body_count(), names.len());
+        for (i, name) in names.iter().enumerate() {
+            assert_eq!(closed.body_name(i), *name);
+            assert_eq!(generic.body_name(i), *name);
+        }
+    }
+}

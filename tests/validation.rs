@@ -254,6 +254,21 @@ fn solver_options_out_of_their_domain_are_invalid_parameters() {
             },
             "branch_tolerance",
         ),
+        // Zero is outside every domain (each must be > 0), not only the negatives.
+        (
+            SolverOptions {
+                tolerance: 0.0,
+                ..d
+            },
+            "tolerance",
+        ),
+        (
+            SolverOptions {
+                branch_tolerance: 0.0,
+                ..d
+            },
+            "branch_tolerance",
+        ),
         (
             SolverOptions {
                 max_iterations: 0,
