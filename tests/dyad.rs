@@ -322,3 +322,45 @@ fn a_block_sliding_on_the_turning_crank() {
         );
     }
 }
+
+/// A crank pinned to the ground away from its own origin (body point (−0.02, 0.01)): its
+/// origin circles the pivot, and the dyad path (which places the input body first)
+/// equals Newton in the origin's position, velocity and acceleration coefficients.
+#[test]
+fn a_crank_pinned_away_from_its_origin() {
+    let pin = Vec2::new(-0.02, 0.01);
+    let mut b = PlanarBuilder::new();
+    let g = BodyId::GROUND;
+    let (crank, coupler, rocker) = (
+        b.body("crank", 0.0),
+        b.body("coupler", 0.4),
+        b.body("rocker", 1.3),
+    );
+    let input = b.revolute(g, Vec2::zeros(), crank, pin);
+    b.revolute(crank, pin + Vec2::new(0.03, 0.0), coupler, Vec2::zeros());
+    b.revolute(coupler, Vec2::new(0.09, 0.0), rocker, Vec2::new(0.07, 0.0));
+    b.revolute(g, Vec2::new(0.10, 0.0), rocker, Vec2::zeros());
+    b.input(input, 0.0);
+    let pl = b.build().unwrap();
+    march(
+        &pl,
+        (0..=360).map(|k| k as f64 * TAU / 360.0),
+        "offset crank pin",
+    );
+    let mut cfg = pl.configuration();
+    for k in 0..36 {
+        let th = k as f64 * TAU / 36.0;
+        pl.solve(th, &mut cfg).unwrap();
+        let (s, c) = th.sin_cos();
+        let rotated = Vec2::new(c * pin.x - s * pin.y, s * pin.x + c * pin.y);
+        let o = cfg.body(crank);
+        // origin = −R(θ)·pin, so dO/dθ = −R′(θ)·pin and d²O/dθ² = R(θ)·pin.
+        let want = [-rotated, -Vec2::new(-rotated.y, rotated.x), rotated];
+        for (got, want) in [o.origin, o.origin_h, o.origin_h_prime]
+            .into_iter()
+            .zip(want)
+        {
+            assert!((got - want).norm() < 1e-15, "θ = {th}: {got:?} vs {want:?}");
+        }
+    }
+}
