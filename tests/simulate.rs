@@ -497,3 +497,37 @@ fn a_run_over_a_borrowed_linkage_is_the_run_over_the_linkage() {
         assert_eq!(bits(x), bits(y), "at t = {}", x.t);
     }
 }
+
+/// The Newton path names the loop of the fold as the dyad path does: the rocker-driven
+/// four-bar solved by Newton alone ends at the dead point with loop 0.
+#[test]
+fn a_dead_point_on_the_newton_path_names_its_loop() {
+    let dyads = rocker_driven();
+    let newton = dyads
+        .linkage()
+        .clone()
+        .with_options(linkdyn::SolverOptions {
+            method: linkdyn::SolveMethod::Newton,
+            ..*dyads.linkage().options()
+        });
+    let eom = GeneralisedEom::new(newton, bars())
+        .unwrap()
+        .with_load(Torque::new(3, 0, TorqueLaw::Constant(0.01)).unwrap())
+        .unwrap();
+    let theta0 = eom.linkage().reference_theta();
+    let failure = Simulation::new(&eom, tight(5.0, 1e-3))
+        .unwrap()
+        .run(InitialState::at_rest(theta0))
+        .unwrap_err();
+    let Error::Singular {
+        theta, loop_index, ..
+    } = failure.error
+    else {
+        panic!("expected a dead point, got {failure}");
+    };
+    assert_eq!(loop_index, 0);
+    assert!(
+        theta >= failure.state[0] && theta - failure.state[0] < 1e-3,
+        "{failure}"
+    );
+}
