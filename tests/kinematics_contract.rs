@@ -1,7 +1,8 @@
 //! What `BodyKinematics`, `Orientation` and `Configuration` promise, each checked against a
 //! value computed here independently: the point formulas against finite differences of a
 //! prescribed motion, the checks against configurations written by hand (issue 16, item 4:
-//! mutants of `src/kinematics.rs` that no test noticed).
+//! mutants of `src/kinematics.rs`, and of `src/kinematics/` after its split, that no test
+//! noticed).
 
 use linkdyn::reference;
 use linkdyn::{Assembly, BodyId, BodyKinematics, Configuration, Error, Linkage, Orientation, Vec2};
@@ -213,4 +214,138 @@ fn a_clone_and_clone_from_copy_everything() {
     into.clone_from(&solved);
     assert_eq!(into, solved);
     assert!(into.is_solved() && into.theta() == 1.1);
+}
+
+/// The four-bar of the tests above as a `PlanarLinkage` solved by Newton's method on its
+/// loop equations, in assembly `assembly`.
+fn newton_four_bar(assembly: Assembly) -> linkdyn::PlanarLinkage {
+    let (pl, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, assembly, 0.4).expect("builds");
+    pl.with_options(linkdyn::SolverOptions {
+        method: linkdyn::SolveMethod::Newton,
+        ..Default::default()
+    })
+}
+
+#[test]
+fn a_newton_solve_records_the_jacobian_orientation_and_a_written_pose_forgets_it() {
+    let open = newton_four_bar(Assembly::Open)
+        .solve_new(0.4)
+        .expect("solves");
+    let crossed = newton_four_bar(Assembly::Crossed)
+        .solve_new(0.4)
+        .expect("solves");
+    // The two assemblies at one θ are the two roots of the loop equations, on either
+    // side of the singular positions (det Φ_q = 0): opposite orientations.
+    let (a, b) = (
+        open.branch()
+            .jacobian_orientation()
+            .expect("a Newton solve"),
+        crossed
+            .branch()
+            .jacobian_orientation()
+            .expect("a Newton solve"),
+    );
+    assert_eq!(a, b.reversed());
+    // The structural (closed-form) solve of the same linkage makes no Newton solve.
+    let (pl, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.4).expect("builds");
+    assert_eq!(
+        pl.solve_new(0.4)
+            .expect("solves")
+            .branch()
+            .jacobian_orientation(),
+        None
+    );
+    // A pose written by hand, or forgotten, has no known branch.
+    let mut written = open.clone();
+    written.parts_mut();
+    assert_eq!(written.branch().jacobian_orientation(), None);
+    assert_eq!(written.branch().modes().len(), 0);
+    let mut forgotten = open.clone();
+    forgotten.invalidate();
+    assert_eq!(forgotten.branch().jacobian_orientation(), None);
+}
+
+#[test]
+fn configurations_are_equal_only_when_every_part_but_the_owner_is() {
+    let nw = newton_four_bar(Assembly::Open);
+    let solved = nw.solve_new(0.4).expect("solves");
+    // The same pose solved by another build of the mechanism: another owner, equal.
+    let other_build = newton_four_bar(Assembly::Open);
+    let again = other_build.solve_new(0.4).expect("solves");
+    assert_ne!(again.owner(), solved.owner());
+    assert_eq!(again, solved);
+    // The solved pose copied by hand: everything but the branch is the same (Newton's
+    // rotations are (sin φ, cos φ) of its angles, as `mark_solved` takes them).
+    let copy = |from: &Configuration, theta: f64| {
+        let mut c = Configuration::new(from.bodies().len(), from.coordinates().len());
+        let parts = c.parts_mut();
+        parts.bodies.copy_from_slice(from.bodies());
+        parts.q.copy_from_slice(from.coordinates());
+        parts.q_h.copy_from_slice(from.coordinates_h());
+        parts.q_h_prime.copy_from_slice(from.coordinates_h_prime());
+        c.mark_solved(theta);
+        c
+    };
+    let by_hand = copy(&solved, 0.4);
+    assert!(by_hand.is_solved() && by_hand.theta() == solved.theta());
+    assert_eq!(by_hand.bodies(), solved.bodies());
+    assert_eq!(by_hand.coordinates(), solved.coordinates());
+    assert_eq!(by_hand.coordinates_h(), solved.coordinates_h());
+    assert_eq!(by_hand.coordinates_h_prime(), solved.coordinates_h_prime());
+    for k in 0..4 {
+        assert_eq!(by_hand.rotation(k), solved.rotation(k), "body {k}");
+    }
+    assert_ne!(by_hand.branch(), solved.branch());
+    assert_ne!(by_hand, solved, "they differ in the branch alone");
+    assert_eq!(by_hand, copy(&solved, 0.4));
+    // Each other part alone.
+    assert_ne!(copy(&solved, 0.5), by_hand, "θ");
+    let mut unsolved = by_hand.clone();
+    unsolved.parts_mut(); // writes nothing but marks it unsolved
+    assert_ne!(unsolved, by_hand, "solved");
+    type Edit = fn(&mut Configuration);
+    let edits: [(&str, Edit); 4] = [
+        ("bodies", |c| c.parts_mut().bodies[2].h += 1e-3),
+        ("q", |c| c.parts_mut().q[1] += 1e-3),
+        ("q′", |c| c.parts_mut().q_h[1] += 1e-3),
+        ("q″", |c| c.parts_mut().q_h_prime[1] += 1e-3),
+    ];
+    for (what, edit) in edits {
+        let mut c = by_hand.clone();
+        edit(&mut c);
+        c.mark_solved(0.4);
+        assert_ne!(c, by_hand, "{what}");
+    }
+    // The rotations alone: solved at another angle, then the angle written back without
+    // marking it solved again (the rotations stay those of the other angle).
+    let rotated = |angle: f64| {
+        let mut c = Configuration::new(2, 1);
+        c.parts_mut().bodies[1].angle = angle;
+        c.mark_solved(0.4);
+        c.parts_mut().bodies[1].angle = 0.0;
+        c
+    };
+    let (zero, turned) = (rotated(0.0), rotated(0.5));
+    assert_eq!(zero.bodies(), turned.bodies());
+    assert_eq!(zero.theta(), turned.theta());
+    assert_eq!(zero, rotated(0.0));
+    assert_ne!(turned, zero, "rotations");
+}
+
+#[test]
+fn a_body_point_is_its_body_frame_carried_into_the_world() {
+    let (fb, _) = reference::four_bar(0.10, 0.03, 0.09, 0.07, Assembly::Open, 0.0).expect("builds");
+    let theta = 0.9;
+    let cfg = fb.solve_new(theta).expect("solves");
+    // The crank pin, 0.03 m out along the crank, which turns with the input about the
+    // ground origin: r = 0.03·(cos θ, sin θ), h_g = k × r, h_g′ = −r.
+    let pin = linkdyn::BodyPoint {
+        body: BodyId::new(1),
+        local: Vec2::new(0.03, 0.0),
+    };
+    let k = pin.kinematics(&cfg);
+    let r = Vec2::new(theta.cos(), theta.sin()) * 0.03;
+    assert!((k.position - r).norm() < 1e-15);
+    assert!((k.h - Vec2::new(-r.y, r.x)).norm() < 1e-15);
+    assert!((k.h_prime + r).norm() < 1e-15);
 }
