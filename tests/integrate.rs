@@ -630,7 +630,16 @@ fn nan_event_function_and_nan_reset_are_non_finite_errors() {
             snap: true,
         };
         let r = make().integrate(&mut ball, 0.0, [1.0, 0.0], 2.0, |_| {});
-        assert!(matches!(r, Err(Error::NonFinite { .. })), "{name}: {r:?}");
+        assert!(
+            matches!(
+                r,
+                Err(Error::NonFinite {
+                    what: "state after an event reset",
+                    ..
+                })
+            ),
+            "{name}: {r:?}"
+        );
     }
     check("DOPRI5", || Dopri5::new(Dopri5Options::default()).unwrap());
     check("DOP853", || Dop853::new(Dopri5Options::default()).unwrap());
@@ -816,4 +825,305 @@ fn invalid_spans_are_rejected_and_an_empty_span_is_the_start() {
     check("DOP853", Dop853::new(Dopri5Options::default()).unwrap());
     check("RK4", Rk4::new(Rk4Options::default()).unwrap());
     check("Adams", Adams::new(AdamsOptions::default()).unwrap());
+}
+
+// ---------------------------------------------------------------------------------------
+// The event machinery's corner cases, on event functions of t alone (their crossings are
+// known exactly, whatever the integrator's dense output), and the adaptive pairs' handling
+// of a stage that overflows (issue 16, item 4: mutants of `src/integrate/events.rs` and
+// `src/integrate/embedded.rs` that no test noticed).
+
+/// One event function g(t, y) of [`Timed`], the crossings it counts, and what happens then.
+#[derive(Clone, Copy)]
+struct TimedEvent {
+    g: fn(f64, State) -> f64,
+    direction: Direction,
+    /// On firing: continue, stop, or shift θ by this much (a reset).
+    action: Action,
+}
+
+#[derive(Clone, Copy)]
+enum Action {
+    Continue,
+    Stop,
+    ShiftTheta(f64),
+}
+
+/// y′ = `rate` (constant) with the event functions `events`.
+struct Timed {
+    rate: State,
+    events: Vec<TimedEvent>,
+}
+
+impl linkdyn::integrate::OdeSystem for Timed {
+    fn derivative(&mut self, _t: f64, _y: State) -> linkdyn::Result<State> {
+        Ok(self.rate)
+    }
+    fn event_count(&self) -> usize {
+        self.events.len()
+    }
+    fn events(&mut self, t: f64, y: State, out: &mut [f64]) -> linkdyn::Result<()> {
+        for (o, e) in out.iter_mut().zip(&self.events) {
+            *o = (e.g)(t, y);
+        }
+        Ok(())
+    }
+    fn event_direction(&self, i: usize) -> Direction {
+        self.events[i].direction
+    }
+    fn on_event(&mut self, i: usize, _t: f64, y: State) -> linkdyn::Result<EventAction> {
+        Ok(match self.events[i].action {
+            Action::Continue => EventAction::Continue,
+            Action::Stop => EventAction::Stop,
+            Action::ShiftTheta(d) => EventAction::Reset([y[0] + d, y[1]]),
+        })
+    }
+}
+
+fn timed(events: &[TimedEvent]) -> Timed {
+    Timed {
+        rate: [0.0, 0.0],
+        events: events.to_vec(),
+    }
+}
+
+fn event(g: fn(f64, State) -> f64, direction: Direction, action: Action) -> TimedEvent {
+    TimedEvent {
+        g,
+        direction,
+        action,
+    }
+}
+
+/// A function that starts at exactly 0 takes its sign one tolerance into the step, so a
+/// crossing later in the same first step is found: g = t·(0.5 − t) is 0 at t₀ = 0,
+/// positive, and falls through 0 at 0.5, inside the first step (1 s).
+#[test]
+fn a_zero_at_the_start_still_sees_a_crossing_in_the_first_step() {
+    fn check<I: Integrator>(name: &str, mut integrator: I) {
+        let g = |t: f64, _: State| t * (0.5 - t);
+        let mut sys = timed(&[event(g, Direction::Either, Action::Continue)]);
+        let (events, out) = events_of(&mut integrator, &mut sys, [0.0, 0.0], 1.0);
+        assert_eq!(out.t, 1.0, "{name}");
+        let times: Vec<f64> = events.iter().map(|e| e.t).collect();
+        assert_eq!(times.len(), 1, "{name}: {times:?}");
+        assert!(
+            times[0] >= 0.5 && times[0] - 0.5 <= 1e-12,
+            "{name}: {times:?}"
+        );
+    }
+    check("RK4", rk4(1.0));
+    let one_step = Dopri5Options {
+        initial_step: Some(1.0),
+        ..Default::default()
+    };
+    check("DOPRI5", Dopri5::new(one_step).unwrap());
+}
+
+/// The event that fired takes its starting sign max(tolerance, 10⁻⁶·h) into the next step
+/// (h = 0.125 s here: 1.25·10⁻⁷ s), so a second crossing of the same function 5·10⁻⁷ s
+/// after the first, in that next step, is found. g = (t − a)(t − b) with a and b either
+/// side of the step end 1.125 s (two crossings inside one step would cancel in the sign
+/// test).
+#[test]
+fn a_second_crossing_just_after_an_event_is_found() {
+    const A: f64 = 1.125 - 2e-7;
+    const B: f64 = 1.125 + 3e-7;
+    let g = |t: f64, _: State| (t - A) * (t - B);
+    let mut sys = timed(&[event(g, Direction::Either, Action::Continue)]);
+    let options = Rk4Options {
+        step: 0.125,
+        ..Default::default()
+    };
+    let mut integrator = Rk4::new(options).unwrap();
+    assert_eq!(*integrator.options(), options);
+    let (events, out) = events_of(&mut integrator, &mut sys, [0.0, 0.0], 2.0);
+    let times: Vec<f64> = events.iter().map(|e| e.t).collect();
+    assert_eq!(times.len(), 2, "{times:?}");
+    assert_eq!(out.stats.events, 2);
+    // Every step reported is counted as accepted, the two cut at the events included.
+    let (steps, _) = steps_of(&mut integrator, &mut sys, [0.0, 0.0], 2.0);
+    assert_eq!(out.stats.accepted, steps.len());
+    let cut = steps.iter().filter(|s| times.contains(&s.t1())).count();
+    assert_eq!(cut, 2, "{steps:?}");
+    for (t, ex) in times.iter().zip([A, B]) {
+        assert!(*t >= ex && t - ex <= 1e-12, "{t} vs {ex}");
+    }
+}
+
+/// Of several events crossing in one step the earliest wins, whatever their indices and
+/// directions: here the later index (falling, from above) crosses first; and events
+/// located at the same time go to the lower index. Both functions cross inside one RK4
+/// step of 1 s.
+#[test]
+fn the_earliest_event_wins_and_a_tie_goes_to_the_lower_index() {
+    let rising = event(|t, _| t - 0.6, Direction::Rising, Action::Stop);
+    let falling = event(|t, _| 0.55 - t, Direction::Falling, Action::Stop);
+    let (_, out) = events_of(
+        &mut rk4(1.0),
+        &mut timed(&[rising, falling]),
+        [0.0, 0.0],
+        1.0,
+    );
+    assert_eq!(out.termination, Termination::Event { index: 1 });
+    assert!(out.t >= 0.55 && out.t - 0.55 <= 1e-12, "{}", out.t);
+    // Two functions exactly 0 at the same step end (0.5 s, a binary fraction of the
+    // 0.25 s steps): both located there, the lower index reported.
+    let at_half = event(|t, _| t - 0.5, Direction::Rising, Action::Stop);
+    let twice = event(|t, _| 2.0 * (t - 0.5), Direction::Rising, Action::Stop);
+    let (_, out) = events_of(
+        &mut rk4(0.25),
+        &mut timed(&[at_half, twice]),
+        [0.0, 0.0],
+        1.0,
+    );
+    assert_eq!(
+        (out.t, out.termination),
+        (0.5, Termination::Event { index: 0 })
+    );
+    let (_, out) = events_of(
+        &mut rk4(0.25),
+        &mut timed(&[twice, at_half]),
+        [0.0, 0.0],
+        1.0,
+    );
+    assert_eq!(
+        (out.t, out.termination),
+        (0.5, Termination::Event { index: 0 })
+    );
+}
+
+/// A later event that has not crossed yet at the earliest one's time costs one evaluation
+/// of the event functions there and no search: the same run with it costs exactly one
+/// evaluation more than without it.
+#[test]
+fn an_event_after_the_earliest_costs_one_evaluation() {
+    let first = event(|t, _| t - 0.3, Direction::Either, Action::Stop);
+    let later = event(|t, _| t - 0.8, Direction::Either, Action::Stop);
+    let (_, alone) = events_of(&mut rk4(1.0), &mut timed(&[first]), [0.0, 0.0], 1.0);
+    let (_, both) = events_of(&mut rk4(1.0), &mut timed(&[first, later]), [0.0, 0.0], 1.0);
+    assert_eq!(alone.termination, Termination::Event { index: 0 });
+    assert_eq!((both.t, both.termination), (alone.t, alone.termination));
+    assert_eq!(
+        both.stats.event_evaluations,
+        alone.stats.event_evaluations + 1,
+        "{:?} vs {:?}",
+        both.stats,
+        alone.stats
+    );
+}
+
+/// After a reset every event function takes its sign at the mapped state: a map that
+/// moves θ across another function's zero does not fire it. θ stays 0 (y′ = 0) until
+/// the reset at t = 0.3 s moves it to 1, across g₁ = θ − 0.5, which is then positive for
+/// the rest of the run.
+#[test]
+fn a_reset_across_another_events_zero_does_not_fire_it() {
+    fn check<I: Integrator>(name: &str, mut integrator: I) {
+        let reset = event(|t, _| t - 0.3, Direction::Rising, Action::ShiftTheta(1.0));
+        let level = event(|_, y| y[0] - 0.5, Direction::Either, Action::Continue);
+        let (events, out) = events_of(
+            &mut integrator,
+            &mut timed(&[reset, level]),
+            [0.0, 0.0],
+            1.0,
+        );
+        let fired: Vec<(usize, f64)> = events.iter().map(|e| (e.index, e.t)).collect();
+        assert_eq!(fired.len(), 1, "{name}: {fired:?}");
+        assert_eq!(fired[0].0, 0, "{name}");
+        assert!((fired[0].1 - 0.3).abs() <= 1e-12, "{name}: {fired:?}");
+        assert_eq!(out.y, [1.0, 0.0], "{name}");
+    }
+    check("RK4", rk4(0.25));
+    check("DOPRI5", dopri_tight());
+}
+
+/// y′ = (0, −y₂) from y₂ = 10³⁰⁶ over 50 s in one first step (h = 50 s, where DOPRI5's
+/// stage states grow like hᵏ·y₂ and overflow while every derivative of a finite state is
+/// finite): the overflowing attempt is a rejected step, the step shrinks, and the run ends
+/// on the exact 10³⁰⁶·e^(−t). Each DOPRI5 attempt costs 6 evaluations once it is complete
+/// (one more for the first stage at t₀); an attempt abandoned at a stage that overflowed
+/// costs fewer, and counts as rejected.
+#[test]
+fn an_overflowing_stage_is_a_rejected_step_and_the_step_shrinks() {
+    struct Decay;
+    impl linkdyn::integrate::OdeSystem for Decay {
+        fn derivative(&mut self, _t: f64, y: State) -> linkdyn::Result<State> {
+            Ok([0.0, -y[1]])
+        }
+    }
+    let mut dopri = Dopri5::new(Dopri5Options {
+        initial_step: Some(1e3),
+        max_steps: 10_000,
+        ..Default::default()
+    })
+    .unwrap();
+    let t_end = 50.0;
+    let out = dopri
+        .integrate(&mut Decay, 0.0, [0.0, 1e306], t_end, |_| {})
+        .unwrap();
+    let s = out.stats;
+    assert!(s.rejected >= 1, "{s:?}");
+    assert!(
+        s.derivative_evaluations < 1 + 6 * (s.accepted + s.rejected),
+        "an attempt stopped at an overflowing stage and was counted: {s:?}"
+    );
+    let exact = 1e306 * (-t_end).exp();
+    assert_eq!(out.t, t_end);
+    assert!(
+        ((out.y[1] - exact) / exact).abs() < 1e-6,
+        "{:e} vs {exact:e}",
+        out.y[1]
+    );
+}
+
+/// The location is a secant method with Illinois' halving, not a bisection: on a linear
+/// event function the first secant point is the root, and one more evaluation half a
+/// tolerance beside it closes the bracket; on a quadratic with a simple root it converges
+/// superlinearly, in fewer than half the 40 halvings that take 1 s to 10⁻¹² s.
+/// (Besides the located ones, a run that stops in its first step evaluates the event
+/// functions twice: at t₀ and at the step end.)
+#[test]
+fn a_crossing_is_located_in_a_few_secant_steps() {
+    let cost = |g: fn(f64, State) -> f64, root: f64| {
+        let mut sys = timed(&[event(g, Direction::Either, Action::Stop)]);
+        let (_, out) = events_of(&mut rk4(1.0), &mut sys, [0.0, 0.0], 1.0);
+        assert!(
+            out.t >= root && out.t - root <= 1e-12,
+            "{} vs {root}",
+            out.t
+        );
+        out.stats.event_evaluations - 2
+    };
+    let linear = cost(|t, _| t - 0.3, 0.3);
+    assert!(linear <= 2, "{linear} evaluations on a line");
+    let quadratic = cost(|t, _| t * t - 0.3, 0.3f64.sqrt());
+    eprintln!("located in {linear} (linear) and {quadratic} (quadratic) evaluations");
+    assert!(quadratic < 20, "{quadratic} evaluations on a quadratic");
+}
+
+/// RK4 on a quadrature θ′ = cos t is Simpson's rule on each step (its middle stages sit at
+/// t + h/2): over [0, 1 s] with h = 0.1 s the error of θ(1) = sin 1 is within Simpson's
+/// bound span·h⁴/2880·max|cos⁗| = 3.5·10⁻⁹ rad. A span 10⁻¹¹ s longer than ten steps ends
+/// in ten (a remainder within 10⁻⁹·h of the end is no step of its own).
+#[test]
+fn rk4_stages_sit_at_the_step_middle_and_a_sliver_is_no_step() {
+    struct Quadrature;
+    impl linkdyn::integrate::OdeSystem for Quadrature {
+        fn derivative(&mut self, t: f64, _y: State) -> linkdyn::Result<State> {
+            Ok([t.cos(), 0.0])
+        }
+    }
+    let h: f64 = 0.1;
+    let bound = 1.0 * h.powi(4) / 2880.0;
+    let out = rk4(h)
+        .integrate(&mut Quadrature, 0.0, [0.0, 0.0], 1.0, |_| {})
+        .unwrap();
+    let err = (out.y[0] - 1.0f64.sin()).abs();
+    assert!(err <= bound, "{err:e} > {bound:e}");
+    let t_end = 1.0 + 1e-11;
+    let (steps, out) = steps_of(&mut rk4(h), &mut Quadrature, [0.0, 0.0], t_end);
+    assert_eq!(out.t, t_end);
+    assert_eq!(steps.len(), 10);
+    assert_eq!(out.stats.accepted, 10);
 }
