@@ -3,7 +3,8 @@
 
 use linkdyn::integrate::{Direction, Dopri5Options, Rk4Options, Termination};
 use linkdyn::simulate::{
-    Handler, HitAction, InitialState, Method, Sample, Simulation, SimulationOptions, UserEvent,
+    Handler, HitAction, InitialState, Method, Sample, Simulation, SimulationFailure,
+    SimulationOptions, UserEvent,
 };
 use linkdyn::{
     reference, Assembly, BodyId, Error, FourBar, GeneralisedEom, Gravity, Linkage, MassProperties,
@@ -271,26 +272,36 @@ fn rocker_driven() -> GeneralisedEom<PlanarLinkage> {
         .unwrap()
 }
 
-#[test]
-fn dead_point_error_keeps_the_samples_up_to_there() {
-    let eom = rocker_driven();
+/// Runs `eom` from rest at its reference θ into the rocker's dead point: the failure, and
+/// the θ and loop its `Error::Singular` names. The solver reports the fold, with θ and the
+/// loop, before the step size collapses, just ahead of the state the run ended in.
+fn run_into_the_dead_point(
+    eom: &GeneralisedEom<PlanarLinkage>,
+) -> (Box<SimulationFailure>, f64, usize) {
     let theta0 = eom.linkage().reference_theta();
-    let failure = Simulation::new(&eom, tight(5.0, 1e-3))
+    let failure = Simulation::new(eom, tight(5.0, 1e-3))
         .unwrap()
         .run(InitialState::at_rest(theta0))
         .unwrap_err();
-    // The solver reports the fold, with θ and the loop, before the step size collapses.
     let Error::Singular {
         theta, loop_index, ..
     } = failure.error
     else {
         panic!("expected a dead point, got {failure}");
     };
-    assert_eq!(loop_index, 0);
     assert!(
         theta >= failure.state[0] && theta - failure.state[0] < 1e-3,
         "{failure}"
     );
+    (failure, theta, loop_index)
+}
+
+#[test]
+fn dead_point_error_keeps_the_samples_up_to_there() {
+    let eom = rocker_driven();
+    let theta0 = eom.linkage().reference_theta();
+    let (failure, _, loop_index) = run_into_the_dead_point(&eom);
+    assert_eq!(loop_index, 0);
     assert!(failure.samples.len() > 10, "{}", failure.samples.len());
     let last = failure.samples.last().unwrap();
     assert!(last.t <= failure.t && failure.t < 5.0);
@@ -514,20 +525,6 @@ fn a_dead_point_on_the_newton_path_names_its_loop() {
         .unwrap()
         .with_load(Torque::new(3, 0, TorqueLaw::Constant(0.01)).unwrap())
         .unwrap();
-    let theta0 = eom.linkage().reference_theta();
-    let failure = Simulation::new(&eom, tight(5.0, 1e-3))
-        .unwrap()
-        .run(InitialState::at_rest(theta0))
-        .unwrap_err();
-    let Error::Singular {
-        theta, loop_index, ..
-    } = failure.error
-    else {
-        panic!("expected a dead point, got {failure}");
-    };
+    let (_, _, loop_index) = run_into_the_dead_point(&eom);
     assert_eq!(loop_index, 0);
-    assert!(
-        theta >= failure.state[0] && theta - failure.state[0] < 1e-3,
-        "{failure}"
-    );
 }
