@@ -346,15 +346,18 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
             *out = self.workspace();
         }
         let theta = config.theta();
+        // The moment rows are divided by the length scale L, so that they weigh as the
+        // force rows do.
+        let inv_l = 1.0 / self.scale;
         let s = &mut out.scratch;
         s.lu.clear();
         // Right-hand side: inertia terms, then minus the loads' wrenches.
-        self.inertia_rows(omega, alpha, config, s);
+        self.inertia_rows(omega, alpha, config, inv_l, s);
         self.collect_wrenches(t, omega, config, &mut s.wrenches)?;
-        let mut frame = self.subtract_wrenches(s);
+        let mut frame = subtract_wrenches(inv_l, s);
         // Matrix: two columns per joint (force on a, minus on b), one for the drive.
-        self.joint_columns(config, s, &mut out.joints);
-        let drive_col = self.drive_column(config, s);
+        self.joint_columns(config, inv_l, s, &mut out.joints);
+        let drive_col = self.drive_column(config, inv_l, s);
         self.factor_solve(theta, s)?;
         // Unpack: forces on a, the drive, and what the frame receives.
         self.unpack_joints(&out.scratch, &mut out.joints, &mut frame);
@@ -388,8 +391,14 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
 
     /// The inertia part of the right-hand side: mᵢ a_gᵢ and Jᵢ αᵢ / L for every moving
     /// body, keeping each body's (sin φ, cos φ) and its centre of gravity's position in `s`.
-    fn inertia_rows(&self, omega: f64, alpha: f64, config: &Configuration, s: &mut Scratch) {
-        let inv_l = 1.0 / self.scale;
+    fn inertia_rows(
+        &self,
+        omega: f64,
+        alpha: f64,
+        config: &Configuration,
+        inv_l: f64,
+        s: &mut Scratch,
+    ) {
         let masses = self.eom.masses();
         let w2 = omega * omega;
         for (i, b) in config.bodies().iter().enumerate() {
@@ -446,29 +455,15 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         Ok(())
     }
 
-    /// Subtracts the loads' wrenches on the moving bodies from the right-hand side; returns
-    /// what the loads put on the frame (force, N; moment about the origin, N·m).
-    fn subtract_wrenches(&self, s: &mut Scratch) -> (Vec2, f64) {
-        let inv_l = 1.0 / self.scale;
-        let (mut f_frame, mut m_frame) = (Vec2::zeros(), 0.0);
-        for w in &s.wrenches {
-            if w.body == 0 {
-                f_frame += w.force;
-                m_frame += cross(w.point, w.force) + w.moment;
-            } else {
-                let r = 3 * (w.body - 1);
-                s.rhs[r] -= w.force.x;
-                s.rhs[r + 1] -= w.force.y;
-                s.rhs[r + 2] -= (cross(w.point - s.cg[w.body], w.force) + w.moment) * inv_l;
-            }
-        }
-        (f_frame, m_frame)
-    }
-
     /// Each joint's two columns into the matrix (and `s`), and its bodies, kind, point and
     /// frame angle into `joints`.
-    fn joint_columns(&self, config: &Configuration, s: &mut Scratch, joints: &mut [JointReaction]) {
-        let inv_l = 1.0 / self.scale;
+    fn joint_columns(
+        &self,
+        config: &Configuration,
+        inv_l: f64,
+        s: &mut Scratch,
+        joints: &mut [JointReaction],
+    ) {
         for (j, v) in self.joints.iter().enumerate() {
             let (cols, axis, point) = pair_columns(v, config, &s.sc);
             s.columns[j] = cols;
@@ -490,8 +485,7 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
 
     /// The drive's column (a couple, or a force along a prismatic drive's guide) into the
     /// matrix, last; returns it.
-    fn drive_column(&self, config: &Configuration, s: &mut Scratch) -> Column {
-        let inv_l = 1.0 / self.scale;
+    fn drive_column(&self, config: &Configuration, inv_l: f64, s: &mut Scratch) -> Column {
         let dv = &self.joints[self.drive];
         let drive_col = match dv.kind {
             JointKind::Prismatic { direction } => Column::Force {
@@ -596,6 +590,25 @@ impl<'a, L: Linkage> ForceAnalysis<'a, L> {
         }
         Ok(())
     }
+}
+
+/// Subtracts the loads' wrenches on the moving bodies from the right-hand side; returns
+/// what the loads put on the frame (force, N; moment about the origin, N·m); the moment
+/// rows scaled by `inv_l` = 1/L.
+fn subtract_wrenches(inv_l: f64, s: &mut Scratch) -> (Vec2, f64) {
+    let (mut f_frame, mut m_frame) = (Vec2::zeros(), 0.0);
+    for w in &s.wrenches {
+        if w.body == 0 {
+            f_frame += w.force;
+            m_frame += cross(w.point, w.force) + w.moment;
+        } else {
+            let r = 3 * (w.body - 1);
+            s.rhs[r] -= w.force.x;
+            s.rhs[r + 1] -= w.force.y;
+            s.rhs[r + 2] -= (cross(w.point - s.cg[w.body], w.force) + w.moment) * inv_l;
+        }
+    }
+    (f_frame, m_frame)
 }
 
 /// A joint's two columns, its frame's x axis (world) and its point: a revolute pin's two
