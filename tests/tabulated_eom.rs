@@ -14,6 +14,21 @@ use linkdyn::{
 use std::f64::consts::TAU;
 use std::sync::Arc;
 
+/// `eom` tabulated on `n` equal intervals of [`start`, `end`] (rad), the other table
+/// options at their defaults.
+fn coarse_table<L: Linkage>(
+    eom: &GeneralisedEom<L>,
+    start: f64,
+    end: f64,
+    n: usize,
+) -> TabulatedEom {
+    let options = TableOptions {
+        intervals: n,
+        ..Default::default()
+    };
+    TabulatedEom::new(eom, start, end, &options).unwrap()
+}
+
 /// A crank-rocker four-bar (the crank turns fully) with gravity and an undamped spring from
 /// the coupler to the ground.
 fn four_bar(damping: f64) -> GeneralisedEom<FourBar> {
@@ -512,11 +527,7 @@ fn exact_terms(eom: &GeneralisedEom<FourBar>, theta: f64) -> [f64; 3] {
 fn the_reported_errors_are_the_errors_at_the_check_points() {
     let eom = four_bar(0.0);
     let (start, end, n) = (0.2, 1.7, 6);
-    let options = TableOptions {
-        intervals: n,
-        ..Default::default()
-    };
-    let table = TabulatedEom::new(&eom, start, end, &options).unwrap();
+    let table = coarse_table(&eom, start, end, n);
     let h = (end - start) / n as f64;
     let s_slope = (3.0 - 3f64.sqrt()) / 6.0;
     let (mut err, mut scale) = ([0.0f64; 3], [0.0f64; 3]);
@@ -558,11 +569,7 @@ fn the_reported_errors_are_the_errors_at_the_check_points() {
 fn the_tabulated_potential_is_simpsons_rule_anchored_at_both_ends() {
     let eom = four_bar(0.0);
     let (start, end, n) = (0.2, 1.7, 4);
-    let options = TableOptions {
-        intervals: n,
-        ..Default::default()
-    };
-    let table = TabulatedEom::new(&eom, start, end, &options).unwrap();
+    let table = coarse_table(&eom, start, end, n);
     let mut cfg = eom.linkage().configuration();
     let mut v_exact = |theta: f64| {
         eom.linkage().solve(theta, &mut cfg).unwrap();
@@ -684,12 +691,8 @@ fn first_root(f: impl Fn(f64) -> f64) -> f64 {
 /// (the same nodes), for I (the only channel that varies: no loads, V ≡ 0, which a whole
 /// turn must pass), (value, slope) mismatch over those limits.
 fn periodic_mismatch(eom: &GeneralisedEom<FourBar>, start: f64, eps: f64, n: usize) -> (f64, f64) {
-    let options = TableOptions {
-        intervals: n,
-        ..Default::default()
-    };
     let span = TAU + eps;
-    let b = TabulatedEom::new(eom, start, start + span, &options).unwrap();
+    let b = coarse_table(eom, start, start + span, n);
     let t = b.table();
     let (size, slope_size) = (0..=n).fold((0.0f64, 0.0f64), |(v, s), k| {
         let (a, d) = t.get(k, 0);
@@ -788,11 +791,7 @@ fn each_factor_error_is_relative_to_its_own_scale() {
         .with_load(Torque::new(2, 0, TorqueLaw::Constant(1.0)).unwrap())
         .unwrap();
     let (start, end, n) = (0.2, 1.7, 6);
-    let options = TableOptions {
-        intervals: n,
-        ..Default::default()
-    };
-    let table = TabulatedEom::new(&eom, start, end, &options).unwrap();
+    let table = coarse_table(&eom, start, end, n);
     let h = (end - start) / n as f64;
     let s_slope = (3.0 - 3f64.sqrt()) / 6.0;
     let mut cfg = eom.linkage().configuration();
@@ -861,11 +860,7 @@ fn a_factor_zero_at_every_sample_reports_its_absolute_error() {
         .with_load(ZeroWithSlope)
         .unwrap();
     let (start, end, n) = (0.2, 1.7, 6);
-    let options = TableOptions {
-        intervals: n,
-        ..Default::default()
-    };
-    let table = TabulatedEom::new(&eom, start, end, &options).unwrap();
+    let table = coarse_table(&eom, start, end, n);
     let h = (end - start) / n as f64;
     let s = (3.0 - 3f64.sqrt()) / 6.0;
     let want = h * s * (1.0 - s) * (1.0 - 2.0 * s);
